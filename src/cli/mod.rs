@@ -1,0 +1,34 @@
+//! Command-line definitions. Each subcommand lives in its own file and calls the library.
+
+pub mod analyse;
+pub mod material;
+pub mod run;
+
+use clap::{Parser, Subcommand};
+
+/// grainrig — a particle-damper laboratory inside the computer (after Darabi 2013).
+#[derive(Debug, Parser)]
+#[command(name = "grainrig", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Analyse a bench or simulated trace: dissipated power, damping, stiffness, loss factor.
+    Analyse(analyse::Args),
+    /// Viscoelastic material data: master curves, WLF shifts, Prony fits, nomogram queries.
+    Material(material::Args),
+    /// Run a virtual experiment described by a scene file in rigs/.
+    Run(run::Args),
+}
+
+/// Run the parsed command.
+pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Analyse(a) => analyse::run(a),
+        Command::Material(a) => material::run(a),
+        Command::Run(a) => run::run(a),
+    }
+}
