@@ -5,3 +5,5 @@
 
 pub mod scene;
 pub mod sensors;
+pub mod particle;
+pub mod sdof;

@@ -73,10 +73,10 @@ pub fn run_file(path: &Path, opts: &RunOptions) -> Result<Report> {
             .into())
         }
     };
-    let _ = opts; // used by the experiments' arms
-                  // Each virtual experiment adds its arm here.
-    #[allow(clippy::match_single_binding)]
+    // Each virtual experiment adds its arm here.
     match kind.as_str() {
+        "particle-rig" => crate::rig::particle::run_scene(path, &text, opts),
+        "sdof-slider" => crate::rig::sdof::run_scene(path, &text, opts),
         other => Err(
             InputError::new(path, format!("unknown scene kind '{other}'"))
                 .field("kind")
