@@ -1,2 +1,33 @@
-//! Contact mechanics (SPEC §3; thesis chapters 5 and 6): Hertz, Mindlin–Deresiewicz, linear
-//! spring–dashpot with Coulomb slip, and the viscoelastic (Prony) Hertz contact.
+//! Contact mechanics (SPEC §3; thesis chapters 5 and 6).
+//!
+//! A contact law here is a composition **normal × tangential × (viscoelastic memory)**,
+//! each part with its own state, and each reporting the work it dissipated in the step,
+//! split into viscous and friction ([`linear::Dissipation`]).
+//!
+//! - [`hertz`]: Hertz normal force, contact radius, stiffness, eq 5-4..5-9; effective
+//!   modulus and radius for sphere–sphere and sphere–plate (eq 5-5, 5-6).
+//! - [`mindlin`]: Mindlin–Deresiewicz tangential force and stiffness (eq 5-14..5-17), with
+//!   Masing unloading so micro-slip dissipates.
+//! - [`linear`]: linear spring–dashpot normal law and incremental Coulomb shear spring
+//!   (eq 6-2, 6-7, 6-8, 6-21, 6-29, 6-30) and their composition, the thesis's PFC contact.
+//! - [`damping`]: springs in series (eq 6-19, 6-20), effective mass (6-23), damping ratio ↔
+//!   coefficient ↔ loss factor (eq 6-18, 6-22, 6-24..6-28).
+//! - [`specimen`]: axial stiffness of a cylindrical specimen with shape factor (eq 5-19).
+//! - [`viscoelastic`]: the Prony-series Hertz contact of the drop test (section 5.4), a
+//!   hereditary integral (eq 3-1) with an exact exponential update per term.
+//!
+//! Not here: neighbour search, contact detection and the rotation of shear springs into a
+//! new tangent plane (the [`crate::dem`] engine's job); adhesion; plasticity.
+
+pub mod damping;
+pub mod hertz;
+pub mod linear;
+pub mod mindlin;
+pub mod specimen;
+pub mod viscoelastic;
+
+pub use hertz::{effective_modulus, effective_radius, Hertz};
+pub use linear::{CoulombSpring, Dissipation, LinearContact, LinearNormal, TensionMode};
+pub use mindlin::{Mindlin, MindlinSpring};
+pub use specimen::{Cylinder, FreeArea};
+pub use viscoelastic::{Pairing, PronyHertz};
