@@ -1,0 +1,318 @@
+//! DMTA isotherm data (thesis section 3.3.2, Appendix A): rows of temperature, frequency,
+//! storage modulus and loss factor, read from CSV and validated.
+//!
+//! Accepted columns (header row, case-insensitive): `temperature_c` (or `temperature_k`),
+//! `frequency_hz`, `storage_modulus_pa`, and `tan_delta` (or `loss_factor`, or
+//! `loss_modulus_pa`). Other columns are ignored. Rejected, with file, line and column:
+//! missing columns, non-numeric or non-finite values, a non-positive frequency or storage
+//! modulus, a negative loss factor, duplicate (temperature, frequency) rows, fewer than two
+//! temperatures (no superposition is possible), and isotherms with fewer than two
+//! frequencies.
+//!
+//! Rows whose temperatures differ by less than [`SAME_TEMPERATURE_K`] belong to one isotherm.
+
+use crate::error::{InputError, Result};
+use crate::material::tts::{celsius_to_kelvin, kelvin_to_celsius};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Temperatures closer than this (K) are one isotherm.
+pub const SAME_TEMPERATURE_K: f64 = 0.05;
+
+/// One DMTA measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DmtaPoint {
+    /// Temperature in kelvin.
+    pub temperature_k: f64,
+    /// Excitation frequency in Hz.
+    pub frequency_hz: f64,
+    /// Storage modulus E' in Pa.
+    pub storage_modulus_pa: f64,
+    /// Loss factor tan δ = E''/E'.
+    pub tan_delta: f64,
+    /// Line in the source file (1-based, header = line 1); 0 for generated data.
+    pub line: usize,
+}
+
+/// One isotherm: indices into [`DmtaData::points`], sorted by frequency.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Isotherm {
+    /// Mean temperature of the isotherm (K).
+    pub temperature_k: f64,
+    /// Point indices, ascending frequency.
+    pub indices: Vec<usize>,
+}
+
+/// A validated DMTA data set, grouped in isotherms of ascending temperature.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DmtaData {
+    /// Where the data came from (for messages).
+    pub source: PathBuf,
+    /// All points, in file order.
+    pub points: Vec<DmtaPoint>,
+    /// Isotherms, ascending temperature.
+    pub isotherms: Vec<Isotherm>,
+}
+
+impl DmtaData {
+    /// Read and validate a DMTA CSV file.
+    pub fn read_csv(path: &Path) -> Result<Self> {
+        let text = crate::io::read_to_string(path)?;
+        Self::parse_csv(&text, path)
+    }
+
+    /// Parse and validate DMTA CSV text; `path` labels errors.
+    pub fn parse_csv(text: &str, path: &Path) -> Result<Self> {
+        let mut rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let headers = rdr
+            .headers()
+            .map_err(|e| InputError::new(path, format!("cannot read header: {e}")).at_line(1))?
+            .clone();
+        let find = |names: &[&'static str]| -> Option<(usize, &'static str)> {
+            names.iter().find_map(|n| {
+                headers
+                    .iter()
+                    .position(|h| h.eq_ignore_ascii_case(n))
+                    .map(|i| (i, *n))
+            })
+        };
+        let missing = |what: &str| -> crate::Error {
+            InputError::new(
+                path,
+                format!(
+                    "missing column '{what}' (have: {})",
+                    headers.iter().collect::<Vec<_>>().join(", ")
+                ),
+            )
+            .at_line(1)
+            .field(what)
+            .into()
+        };
+        let temp =
+            find(&["temperature_c", "temperature_k"]).ok_or_else(|| missing("temperature_c"))?;
+        let freq = find(&["frequency_hz"]).ok_or_else(|| missing("frequency_hz"))?;
+        let stor = find(&["storage_modulus_pa"]).ok_or_else(|| missing("storage_modulus_pa"))?;
+        let loss = find(&["tan_delta", "loss_factor", "loss_modulus_pa"])
+            .ok_or_else(|| missing("tan_delta"))?;
+        let mut points = Vec::new();
+        for rec in rdr.records() {
+            let rec = rec.map_err(|e| {
+                let line = e.position().map(|p| p.line() as usize).unwrap_or(0);
+                InputError::new(path, format!("malformed row: {e}")).at_line(line)
+            })?;
+            let line = rec.position().map(|p| p.line() as usize).unwrap_or(0);
+            if rec.iter().all(|f| f.is_empty()) {
+                continue;
+            }
+            let num = |(i, name): (usize, &str)| -> Result<f64> {
+                let s = rec.get(i).unwrap_or("");
+                s.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| {
+                        InputError::new(path, format!("not a finite number: '{s}'"))
+                            .at_line(line)
+                            .field(name)
+                            .into()
+                    })
+            };
+            let t = num(temp)?;
+            let temperature_k = if temp.1 == "temperature_c" {
+                celsius_to_kelvin(t)
+            } else {
+                t
+            };
+            let bad = |field: &str, msg: String| -> crate::Error {
+                InputError::new(path, msg).at_line(line).field(field).into()
+            };
+            if temperature_k <= 0.0 {
+                return Err(bad(temp.1, format!("temperature below absolute zero: {t}")));
+            }
+            let frequency_hz = num(freq)?;
+            if frequency_hz <= 0.0 {
+                return Err(bad(
+                    freq.1,
+                    format!("frequency must be > 0 Hz, got {frequency_hz}"),
+                ));
+            }
+            let storage_modulus_pa = num(stor)?;
+            if storage_modulus_pa <= 0.0 {
+                return Err(bad(
+                    stor.1,
+                    format!("storage modulus must be > 0 Pa, got {storage_modulus_pa}"),
+                ));
+            }
+            let l = num(loss)?;
+            if l < 0.0 {
+                return Err(bad(loss.1, format!("must be ≥ 0, got {l}")));
+            }
+            let tan_delta = if loss.1 == "loss_modulus_pa" {
+                l / storage_modulus_pa
+            } else {
+                l
+            };
+            points.push(DmtaPoint {
+                temperature_k,
+                frequency_hz,
+                storage_modulus_pa,
+                tan_delta,
+                line,
+            });
+        }
+        Self::from_points(points, path)
+    }
+
+    /// Validate points (from any source) and group them into isotherms.
+    pub fn from_points(points: Vec<DmtaPoint>, source: &Path) -> Result<Self> {
+        let err = |msg: String| -> crate::Error { InputError::new(source, msg).into() };
+        if points.is_empty() {
+            return Err(err("no data rows".into()));
+        }
+        for p in &points {
+            let ok = p.temperature_k.is_finite()
+                && p.temperature_k > 0.0
+                && p.frequency_hz.is_finite()
+                && p.frequency_hz > 0.0
+                && p.storage_modulus_pa.is_finite()
+                && p.storage_modulus_pa > 0.0
+                && p.tan_delta.is_finite()
+                && p.tan_delta >= 0.0;
+            if !ok {
+                let mut e = InputError::new(
+                    source,
+                    "point with non-positive or non-finite temperature, frequency, modulus or negative loss factor",
+                );
+                if p.line > 0 {
+                    e = e.at_line(p.line);
+                }
+                return Err(e.into());
+            }
+        }
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by(|&a, &b| points[a].temperature_k.total_cmp(&points[b].temperature_k));
+        let mut isotherms: Vec<Isotherm> = Vec::new();
+        for &i in &order {
+            let t = points[i].temperature_k;
+            match isotherms.last_mut() {
+                Some(iso)
+                    if (t - points[iso.indices[0]].temperature_k).abs() < SAME_TEMPERATURE_K =>
+                {
+                    iso.indices.push(i)
+                }
+                _ => isotherms.push(Isotherm {
+                    temperature_k: t,
+                    indices: vec![i],
+                }),
+            }
+        }
+        for iso in &mut isotherms {
+            iso.indices
+                .sort_by(|&a, &b| points[a].frequency_hz.total_cmp(&points[b].frequency_hz));
+            iso.temperature_k = iso
+                .indices
+                .iter()
+                .map(|&i| points[i].temperature_k)
+                .sum::<f64>()
+                / iso.indices.len() as f64;
+            for w in iso.indices.windows(2) {
+                let (a, b) = (&points[w[0]], &points[w[1]]);
+                if (b.frequency_hz - a.frequency_hz).abs() <= 1e-9 * b.frequency_hz {
+                    let mut e = InputError::new(
+                        source,
+                        format!(
+                            "duplicate row: {:.2} °C, {} Hz appears twice{}",
+                            kelvin_to_celsius(b.temperature_k),
+                            b.frequency_hz,
+                            if a.line > 0 {
+                                format!(" (also line {})", a.line.min(b.line))
+                            } else {
+                                String::new()
+                            }
+                        ),
+                    )
+                    .field("frequency_hz");
+                    if b.line > 0 {
+                        e = e.at_line(a.line.max(b.line));
+                    }
+                    return Err(e.into());
+                }
+            }
+            if iso.indices.len() < 2 {
+                let p = &points[iso.indices[0]];
+                let mut e = InputError::new(
+                    source,
+                    format!(
+                        "isotherm at {:.2} °C has a single frequency; each isotherm needs ≥ 2",
+                        kelvin_to_celsius(p.temperature_k)
+                    ),
+                )
+                .field("frequency_hz");
+                if p.line > 0 {
+                    e = e.at_line(p.line);
+                }
+                return Err(e.into());
+            }
+        }
+        if isotherms.len() < 2 {
+            return Err(InputError::new(
+                source,
+                format!(
+                    "only one temperature ({:.2} °C): time–temperature superposition needs isotherms at ≥ 2 temperatures",
+                    kelvin_to_celsius(isotherms[0].temperature_k)
+                ),
+            )
+            .field("temperature_c")
+            .into());
+        }
+        Ok(Self {
+            source: source.to_path_buf(),
+            points,
+            isotherms,
+        })
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// True if there are no points (never, for validated data).
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// Temperature range (K) of the isotherms.
+    pub fn temperature_range_k(&self) -> (f64, f64) {
+        (
+            self.isotherms[0].temperature_k,
+            self.isotherms[self.isotherms.len() - 1].temperature_k,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = "temperature_c,frequency_hz,storage_modulus_pa,tan_delta\n\
+        0,1,3e6,0.2\n0,10,4e6,0.3\n10,1,2.8e6,0.15\n10,10,3.2e6,0.2\n";
+
+    #[test]
+    fn groups_isotherms() {
+        let d = DmtaData::parse_csv(OK, Path::new("d.csv")).unwrap();
+        assert_eq!(d.isotherms.len(), 2);
+        assert!((d.isotherms[0].temperature_k - 273.15).abs() < 1e-12);
+        assert_eq!(d.points[3].line, 5);
+    }
+
+    #[test]
+    fn loss_modulus_column_accepted() {
+        let t = "temperature_k,frequency_hz,storage_modulus_pa,loss_modulus_pa\n\
+                 273.15,1,2e6,1e6\n273.15,2,2e6,1e6\n283.15,1,2e6,1e6\n283.15,2,2e6,1e6\n";
+        let d = DmtaData::parse_csv(t, Path::new("d.csv")).unwrap();
+        assert!((d.points[0].tan_delta - 0.5).abs() < 1e-15);
+    }
+}
