@@ -27,7 +27,10 @@ loss_factor = 0.53
 #[test]
 fn sphere_inertia_matches_the_two_contact_chain() {
     let ms = 2.1e-3; // 15.1 mm sphere at 1170 kg/m³
-    let text = BASE.replace("loss_factor = 0.53", "loss_factor = 0.53\nsphere_mass_kg = 2.1e-3");
+    let text = BASE.replace(
+        "loss_factor = 0.53",
+        "loss_factor = 0.53\nsphere_mass_kg = 2.1e-3",
+    );
     let mut s = scene(&text);
     s.rig.gravity = false;
     let m = measure(&s, &s.sensors.ideal(), 1).unwrap();
@@ -96,7 +99,9 @@ fn hertz_spheres_give_the_tangent_stiffness_at_the_preload() {
     let k = m.result.stiffness_per_particle_n_per_m;
     assert!((k / want - 1.0).abs() < 5e-3, "{k} vs {want}");
     assert!((m.result.loss_factor.mean / 0.36 - 1.0).abs() < 0.01);
-    assert!((m.result.average_stiffness_per_particle_n_per_m / (2.0 / 3.0 * k) - 1.0).abs() < 1e-12);
+    assert!(
+        (m.result.average_stiffness_per_particle_n_per_m / (2.0 / 3.0 * k) - 1.0).abs() < 1e-12
+    );
 }
 
 /// Table 5.3 validation specimens: the rig recovers the eq 5-19 stiffness
@@ -118,9 +123,10 @@ fn validation_specimens_recover_eq_5_19_stiffness() {
             v[4].parse::<f64>().unwrap() * 1e6,
             v[6].parse().unwrap(),
         );
-        let s = ParticleRigScene::from_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join(format!(
-            "rigs/particle-rig-validation-{slug}.toml"
-        )))
+        let s = ParticleRigScene::from_file(
+            &Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join(format!("rigs/particle-rig-validation-{slug}.toml")),
+        )
         .unwrap();
         assert!(matches!(s.specimen, SpecimenSpec::Cylinder { .. }));
         let a = PI / 4.0 * (d * d - di * di);
@@ -168,9 +174,18 @@ fn trace_is_written_in_the_bench_format() {
 #[test]
 fn bad_scenes_name_the_file_and_field() {
     let cases: [(&str, &str); 5] = [
-        ("stiffness_per_particle_n_per_m = 11466.666666666666", "stiffness_per_particle_n_per_m = -1.0"),
-        ("frequency_hz = 130.0", "frequency_hz = 130.0\nbogus_key = 1"),
-        ("plate_amplitude_m = 7e-5", "plate_amplitude_m = 7e-5\nshaker_amplitude_m = 1e-4"),
+        (
+            "stiffness_per_particle_n_per_m = 11466.666666666666",
+            "stiffness_per_particle_n_per_m = -1.0",
+        ),
+        (
+            "frequency_hz = 130.0",
+            "frequency_hz = 130.0\nbogus_key = 1",
+        ),
+        (
+            "plate_amplitude_m = 7e-5",
+            "plate_amplitude_m = 7e-5\nshaker_amplitude_m = 1e-4",
+        ),
         ("model = \"kelvin-voigt\"", "model = \"jelly\""),
         ("frequency_hz = 130.0", "frequency_hz = 3000.0"),
     ];
@@ -192,7 +207,10 @@ fn bad_scenes_name_the_file_and_field() {
     assert!(e.contains("stiffness_per_particle_n_per_m"), "{e}");
     let e = ParticleRigScene::from_toml_str(
         Path::new("bad.toml"),
-        &BASE.replace("frequency_hz = 130.0", "frequency_hz = 130.0\nbogus_key = 1"),
+        &BASE.replace(
+            "frequency_hz = 130.0",
+            "frequency_hz = 130.0\nbogus_key = 1",
+        ),
     )
     .err()
     .unwrap()

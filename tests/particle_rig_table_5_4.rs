@@ -133,12 +133,25 @@ fn report_prints_per_particle_and_eq_5_9_average_beside_the_thesis() {
     assert!((k / 9.7e3 - 1.0).abs() < 0.01, "{k}");
     assert!((avg / 6.5e3 - 1.0).abs() < 0.015, "{avg}");
     assert!((avg / k - 2.0 / 3.0).abs() < 1e-12);
-    assert_eq!(j["thesis_stiffness_per_particle_n_per_m"].as_f64(), Some(9.7e3));
-    assert_eq!(j["thesis_average_stiffness_eq_5_9_n_per_m"].as_f64(), Some(6.5e3));
-    assert!(j["configured_stiffness_per_particle_n_per_m"].as_f64().is_some());
+    assert_eq!(
+        j["thesis_stiffness_per_particle_n_per_m"].as_f64(),
+        Some(9.7e3)
+    );
+    assert_eq!(
+        j["thesis_average_stiffness_eq_5_9_n_per_m"].as_f64(),
+        Some(6.5e3)
+    );
+    assert!(j["configured_stiffness_per_particle_n_per_m"]
+        .as_f64()
+        .is_some());
     assert!(j["loss_factor"].as_f64().is_some());
     assert!(j["run_time_s"].as_f64().unwrap() > 0.0);
-    assert!(j["stiffness_per_particle_n_per_m_uncertainty"].as_f64().unwrap() > 0.0);
+    assert!(
+        j["stiffness_per_particle_n_per_m_uncertainty"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
     assert!(j["stiffness_dt_halving_error_fraction"].as_f64().unwrap() < 1e-6);
 }
 

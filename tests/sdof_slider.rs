@@ -63,7 +63,12 @@ fn zero_loss_factor_gives_the_coulomb_parallelogram() {
 fn frictionless_slider_transmits_no_force() {
     let (e, run) = energy(&params(0.0, 0.8)).unwrap();
     assert_eq!(e.energy_per_cycle_j, 0.0);
-    assert!(run.trace.channel("force_n").unwrap().iter().all(|f| *f == 0.0));
+    assert!(run
+        .trace
+        .channel("force_n")
+        .unwrap()
+        .iter()
+        .all(|f| *f == 0.0));
 }
 
 /// The internal ledger (friction μN|Δs| + dashpot ∫c u̇² dt, integrated in closed form) and
@@ -186,17 +191,35 @@ loss_factor_steps = 3
     let j = rep.to_json();
     assert!(j["run_time_s"].as_f64().unwrap() > 0.0);
     assert!(j["map_energy_error_j"].as_f64().is_some());
-    assert!(j["loop_1_energy_per_cycle_j_uncertainty"].as_f64().is_some());
+    assert!(j["loop_1_energy_per_cycle_j_uncertainty"]
+        .as_f64()
+        .is_some());
 }
 
 #[test]
 fn bad_scenes_are_refused_with_the_field() {
     let base = "kind = \"sdof-slider\"\nstiffness_n_per_m = 1000.0\nnormal_force_n = 1.0\namplitude_m = 1e-3\nfrequency_hz = 10.0\n[[loops]]\nfriction_coefficient = 0.5\nloss_factor = 0.5\n";
     for (from, to, field) in [
-        ("stiffness_n_per_m = 1000.0", "stiffness_n_per_m = 0.0", "stiffness_n_per_m"),
-        ("friction_coefficient = 0.5", "friction_coefficient = -0.5", "friction_coefficient"),
-        ("frequency_hz = 10.0", "frequency_hz = 10.0\nsamples_per_cycle = 3", "samples_per_cycle"),
-        ("frequency_hz = 10.0", "frequency_hz = 10.0\ncolour = 1", "colour"),
+        (
+            "stiffness_n_per_m = 1000.0",
+            "stiffness_n_per_m = 0.0",
+            "stiffness_n_per_m",
+        ),
+        (
+            "friction_coefficient = 0.5",
+            "friction_coefficient = -0.5",
+            "friction_coefficient",
+        ),
+        (
+            "frequency_hz = 10.0",
+            "frequency_hz = 10.0\nsamples_per_cycle = 3",
+            "samples_per_cycle",
+        ),
+        (
+            "frequency_hz = 10.0",
+            "frequency_hz = 10.0\ncolour = 1",
+            "colour",
+        ),
     ] {
         let e = SdofScene::from_toml_str(Path::new("b.toml"), &base.replace(from, to))
             .err()

@@ -3,7 +3,7 @@
 //! turn simulated signals into bench-like traces (sample rate, noise, quantisation).
 //! Rigs never compute their own results except through the [`crate::signal`] analysers.
 
-pub mod scene;
-pub mod sensors;
 pub mod particle;
+pub mod scene;
 pub mod sdof;
+pub mod sensors;

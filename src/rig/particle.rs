@@ -36,11 +36,12 @@
 //! - **Hertz spheres**: each contact follows eq 5-4 with a Kelvin–Voigt material,
 //!   `F = K (δ^{3/2} + τ d/dt δ^{3/2})`, `K = 4/3 E* √R*` (eq 5-4..5-6, rigid plates), with
 //!   `τ = η/ω` so the small-amplitude loss factor about the pre-compression is η. The
-//!   stiffness "given" is then the per-sphere tangent stiffness at the pre-compression
-//!   (eq 5-8 per contact, halved for the two contacts in series); eq 5-9's 2/3 of it is the
-//!   average stiffness.
+//!   stiffness "given" is then the per-sphere tangent stiffness at the pre-compression: the
+//!   contact tangent stiffness `2E*a` at δ₀/2 ([`crate::contact::Hertz::tangent_stiffness`]),
+//!   two contacts in series (eq 6-19); eq 5-9's 2/3 of it is the average stiffness.
 //! - **Cylinder** (Table 5.3): a Kelvin–Voigt specimen of stiffness eq 5-19,
-//!   `k = E A/L (1 + 2 S²)`, `S` = loaded area / free lateral area.
+//!   `k = E A/L (1 + 2 S²)`, `S` = loaded area / free lateral area, computed by
+//!   [`crate::contact::Cylinder`] (free-area convention selectable, default inner + outer).
 //!
 //! # Sensors
 //! Force transducer, laser displacement probe and accelerometer are sampled at 5 kHz
@@ -72,6 +73,8 @@
 //! is an optional Coulomb force on the plate guide, regularised as `F_r tanh(v/v_r)` with
 //! `v_r` 1 % of the peak plate velocity.
 
+use crate::contact::damping::series;
+use crate::contact::{Cylinder, FreeArea, Hertz};
 use crate::error::{Error, InputError, Result};
 use crate::plot::{Chart, Series};
 use crate::report::{Report, Stopwatch};
@@ -260,6 +263,10 @@ pub enum SpecimenSpec {
         youngs_modulus_pa: f64,
         /// Loss factor at the test frequency.
         loss_factor: f64,
+        /// Which lateral surfaces count as free in eq 5-19's shape factor
+        /// (`"inner-and-outer"`, the default, or `"outer-only"`).
+        #[serde(default)]
+        free_area: FreeArea,
     },
 }
 fn d_count() -> usize {
@@ -406,7 +413,10 @@ impl ParticleRigScene {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(bad(field, format!("must be a positive finite number, got {v}")))
+                Err(bad(
+                    field,
+                    format!("must be a positive finite number, got {v}"),
+                ))
             }
         };
         let nonneg = |field: &str, v: f64| -> Result<()> {
@@ -417,7 +427,10 @@ impl ParticleRigScene {
             }
         };
         if self.kind != "particle-rig" {
-            return Err(bad("kind", format!("expected \"particle-rig\", got \"{}\"", self.kind)));
+            return Err(bad(
+                "kind",
+                format!("expected \"particle-rig\", got \"{}\"", self.kind),
+            ));
         }
         let e = &self.excitation;
         pos("excitation.frequency_hz", e.frequency_hz)?;
@@ -436,7 +449,10 @@ impl ParticleRigScene {
         if !(e.cycles.is_finite() && e.cycles >= 2.0 && e.cycles <= 1e5) {
             return Err(bad(
                 "excitation.cycles",
-                format!("must be between 2 and 1e5 recorded cycles, got {}", e.cycles),
+                format!(
+                    "must be between 2 and 1e5 recorded cycles, got {}",
+                    e.cycles
+                ),
             ));
         }
         let r = &self.rig;
@@ -496,7 +512,10 @@ impl ParticleRigScene {
                 sphere_mass_kg,
             } => {
                 if *count == 0 || *count > 1000 {
-                    return Err(bad("specimen.count", format!("must be 1..1000, got {count}")));
+                    return Err(bad(
+                        "specimen.count",
+                        format!("must be 1..1000, got {count}"),
+                    ));
                 }
                 pos(
                     "specimen.stiffness_per_particle_n_per_m",
@@ -527,12 +546,14 @@ impl ParticleRigScene {
                 sphere_mass_kg,
             } => {
                 if *count == 0 || *count > 1000 {
-                    return Err(bad("specimen.count", format!("must be 1..1000, got {count}")));
+                    return Err(bad(
+                        "specimen.count",
+                        format!("must be 1..1000, got {count}"),
+                    ));
                 }
                 pos("specimen.diameter_m", *diameter_m)?;
                 pos("specimen.youngs_modulus_pa", *youngs_modulus_pa)?;
-                if !(poisson_ratio.is_finite() && *poisson_ratio > -1.0 && *poisson_ratio < 0.5)
-                {
+                if !(poisson_ratio.is_finite() && *poisson_ratio > -1.0 && *poisson_ratio < 0.5) {
                     return Err(bad(
                         "specimen.poisson_ratio",
                         format!("must lie in (−1, 0.5), got {poisson_ratio}"),
@@ -558,6 +579,7 @@ impl ParticleRigScene {
                 outer_diameter_m,
                 youngs_modulus_pa,
                 loss_factor,
+                ..
             } => {
                 pos("specimen.length_m", *length_m)?;
                 nonneg("specimen.inner_diameter_m", *inner_diameter_m)?;
@@ -580,23 +602,6 @@ impl ParticleRigScene {
         }
         Ok(())
     }
-}
-
-/// Eq 5-19 for a hollow cylinder: `k = E A / L (1 + 2 S²)`, `A = π/4 (D² − d²)`,
-/// shape factor `S = A / (π (D + d) L)` (one loaded face over the free lateral surface, outer
-/// and bore, the thesis's "area surrounded"), in N/m.
-///
-/// Returns `(k, S)`.
-pub fn cylinder_stiffness(
-    youngs_modulus_pa: f64,
-    length_m: f64,
-    inner_diameter_m: f64,
-    outer_diameter_m: f64,
-) -> (f64, f64) {
-    let area = PI / 4.0 * (outer_diameter_m.powi(2) - inner_diameter_m.powi(2));
-    let lateral = PI * (outer_diameter_m + inner_diameter_m) * length_m;
-    let s = area / lateral;
-    (youngs_modulus_pa * area / length_m * (1.0 + 2.0 * s * s), s)
 }
 
 /// A contact (or specimen) law: force from approach and approach rate, never tensile.
@@ -756,16 +761,21 @@ fn build(scene: &ParticleRigScene) -> Result<(Model, Given)> {
             sphere_mass_kg,
         } => {
             // eq 5-5 with rigid plates, eq 5-6 with a flat plate (R2 → ∞)
-            let e_star = youngs_modulus_pa / (1.0 - poisson_ratio * poisson_ratio);
-            let r_star = diameter_m / 2.0;
-            let kh = 4.0 / 3.0 * e_star * r_star.sqrt(); // eq 5-4
+            let h = Hertz::sphere_plate(
+                diameter_m / 2.0,
+                *youngs_modulus_pa,
+                *poisson_ratio,
+                f64::INFINITY,
+                0.0,
+            )?;
+            let kh = 4.0 / 3.0 * h.e_star_pa * h.r_star_m.sqrt(); // eq 5-4
             let law = Law::Hertz {
                 kh,
                 tau: eta / omega,
             };
-            // each contact at half the approach (massless, symmetric): tangent per contact
-            // (eq 5-8 form 2E*√(R*δ)), two in series → half of it.
-            let kp = law.tangent(z0 / 2.0) / 2.0;
+            // each contact at half the approach (massless, symmetric): the contact tangent
+            // stiffness 2E*a, two contacts in series (eq 6-19) → half of it.
+            let kp = series(h.tangent_stiffness(z0 / 2.0), h.tangent_stiffness(z0 / 2.0));
             (
                 vec![
                     Element::Sphere {
@@ -790,13 +800,12 @@ fn build(scene: &ParticleRigScene) -> Result<(Model, Given)> {
             outer_diameter_m,
             youngs_modulus_pa,
             loss_factor: eta,
+            free_area,
         } => {
-            let (k, s) = cylinder_stiffness(
-                *youngs_modulus_pa,
-                *length_m,
-                *inner_diameter_m,
-                *outer_diameter_m,
-            );
+            // eq 5-19 through the contact module
+            let cyl = Cylinder::new(*length_m, *inner_diameter_m, *outer_diameter_m)?;
+            let k = cyl.stiffness(*youngs_modulus_pa, *free_area);
+            let s = cyl.shape_factor(*free_area);
             (
                 vec![Element::Direct {
                     law: Law::Linear {
@@ -1031,8 +1040,13 @@ pub fn simulate(
     }
     let n = model.initial_state().len();
     let mut s = model.initial_state();
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) =
-        (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+        vec![0.0; n],
+    );
     let mut time = Vec::with_capacity(n_rec);
     let mut force = Vec::with_capacity(n_rec);
     let mut disp = Vec::with_capacity(n_rec);
@@ -1283,7 +1297,11 @@ fn report(scene: &ParticleRigScene, rr: &RigRun, written: &[PathBuf]) -> Report 
         kerr,
         "",
     );
-    if let Some(v) = scene.reference.as_ref().and_then(|x| x.stiffness_per_particle_n_per_m) {
+    if let Some(v) = scene
+        .reference
+        .as_ref()
+        .and_then(|x| x.stiffness_per_particle_n_per_m)
+    {
         rep.num(
             "thesis_stiffness_per_particle_n_per_m",
             "  thesis per-particle stiffness",
@@ -1370,7 +1388,12 @@ fn report(scene: &ParticleRigScene, rr: &RigRun, written: &[PathBuf]) -> Report 
         crate::report::fmt_num(r.loss_factor.min),
         crate::report::fmt_num(r.loss_factor.max)
     ));
-    rep.num("configured_loss_factor", "loss factor (given)", g.loss_factor, "");
+    rep.num(
+        "configured_loss_factor",
+        "loss factor (given)",
+        g.loss_factor,
+        "",
+    );
     if r.loss_offset != 0.0 {
         rep.num(
             "loss_factor_raw",
@@ -1378,7 +1401,12 @@ fn report(scene: &ParticleRigScene, rr: &RigRun, written: &[PathBuf]) -> Report 
             r.loss_factor_raw,
             "",
         );
-        rep.num("loss_factor_offset", "  offset subtracted", r.loss_offset, "");
+        rep.num(
+            "loss_factor_offset",
+            "  offset subtracted",
+            r.loss_offset,
+            "",
+        );
     }
     if let Some(refr) = &scene.reference {
         if let Some(v) = refr.loss_factor {
@@ -1438,7 +1466,12 @@ fn report(scene: &ParticleRigScene, rr: &RigRun, written: &[PathBuf]) -> Report 
         rr.loss_rate_error(),
         "",
     );
-    rep.num("time_step_s", "integration time step", rr.main.rig.dt_s, "s");
+    rep.num(
+        "time_step_s",
+        "integration time step",
+        rr.main.rig.dt_s,
+        "s",
+    );
     rep.num("run_time_s", "run time (3 runs)", rr.run_time_s, "s");
     if g.spheres {
         rep.line(format!(
@@ -1479,10 +1512,15 @@ fn plot_loop(path: &Path, scene: &ParticleRigScene, m: &Measurement) -> Result<(
     let fc = corrected(scene, m)?;
     let x = m.rig.trace.require("disp_m", Path::new("<trace>"))?;
     let k = m.result.stiffness_n_per_m.mean;
-    let b = m.result.per_cycle.first().map(|c| c.intercept_n).unwrap_or(0.0);
-    let (lo, hi) = x
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| (a.0.min(v), a.1.max(v)));
+    let b = m
+        .result
+        .per_cycle
+        .first()
+        .map(|c| c.intercept_n)
+        .unwrap_or(0.0);
+    let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| {
+        (a.0.min(v), a.1.max(v))
+    });
     let pts: Vec<(f64, f64)> = x.iter().zip(&fc).map(|(x, f)| (x * 1e3, *f)).collect();
     crate::plot::xy(
         path,
@@ -1498,7 +1536,10 @@ fn plot_loop(path: &Path, scene: &ParticleRigScene, m: &Measurement) -> Result<(
         &[
             Series::line("F = F_ft − k_bs x − m_p ẍ", pts),
             Series::line(
-                format!("straight-line fit, {} N/mm", crate::report::fmt_num(k / 1e3)),
+                format!(
+                    "straight-line fit, {} N/mm",
+                    crate::report::fmt_num(k / 1e3)
+                ),
                 vec![(lo * 1e3, k * lo + b), (hi * 1e3, k * hi + b)],
             ),
         ],
@@ -1516,7 +1557,11 @@ fn plot_force_terms(path: &Path, scene: &ParticleRigScene, m: &Measurement) -> R
         .position(|&v| v > 3.0 / scene.excitation.frequency_hz)
         .unwrap_or(t.len());
     let s = |v: &[f64], c: f64| -> Vec<(f64, f64)> {
-        t[..n].iter().zip(v).map(|(t, v)| (t * 1e3, c * v)).collect()
+        t[..n]
+            .iter()
+            .zip(v)
+            .map(|(t, v)| (t * 1e3, c * v))
+            .collect()
     };
     let fc = corrected(scene, m)?;
     crate::plot::xy(

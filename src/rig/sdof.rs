@@ -249,8 +249,7 @@ pub fn simulate(p: &SliderParams) -> Result<SliderRun> {
                 return Err(Error::Simulation {
                     time_s: t,
                     particle: None,
-                    message: "stick/slip chatter: more than 1000 transitions in one sample"
-                        .into(),
+                    message: "stick/slip chatter: more than 1000 transitions in one sample".into(),
                 });
             }
             match st.phase {
@@ -421,9 +420,13 @@ impl SdofScene {
     /// Parse and validate a scene; errors name the file and the field.
     pub fn from_toml_str(path: &Path, text: &str) -> Result<Self> {
         let s: Self = crate::rig::scene::from_toml(path, text)?;
-        let bad = |field: &str, msg: String| -> Error { InputError::new(path, msg).field(field).into() };
+        let bad =
+            |field: &str, msg: String| -> Error { InputError::new(path, msg).field(field).into() };
         if s.kind != "sdof-slider" {
-            return Err(bad("kind", format!("expected \"sdof-slider\", got \"{}\"", s.kind)));
+            return Err(bad(
+                "kind",
+                format!("expected \"sdof-slider\", got \"{}\"", s.kind),
+            ));
         }
         for (f, v, zero_ok) in [
             ("stiffness_n_per_m", s.stiffness_n_per_m, false),
@@ -433,14 +436,23 @@ impl SdofScene {
             ("ramp_cycles", s.ramp_cycles, true),
         ] {
             if !(v.is_finite() && (v > 0.0 || (zero_ok && v == 0.0))) {
-                return Err(bad(f, format!("must be finite and {} 0, got {v}", if zero_ok { "≥" } else { ">" })));
+                return Err(bad(
+                    f,
+                    format!(
+                        "must be finite and {} 0, got {v}",
+                        if zero_ok { "≥" } else { ">" }
+                    ),
+                ));
             }
         }
         if s.ramp_cycles > 1000.0 {
             return Err(bad("ramp_cycles", "must be ≤ 1000".into()));
         }
         if !(1..=10_000).contains(&s.steady_cycles) {
-            return Err(bad("steady_cycles", format!("must be 1..10000, got {}", s.steady_cycles)));
+            return Err(bad(
+                "steady_cycles",
+                format!("must be 1..10000, got {}", s.steady_cycles),
+            ));
         }
         if !(8..=1_000_000).contains(&s.samples_per_cycle) {
             return Err(bad(
@@ -449,33 +461,55 @@ impl SdofScene {
             ));
         }
         for (i, l) in s.loops.iter().enumerate() {
-            for (f, v) in [("friction_coefficient", l.friction_coefficient), ("loss_factor", l.loss_factor)] {
+            for (f, v) in [
+                ("friction_coefficient", l.friction_coefficient),
+                ("loss_factor", l.loss_factor),
+            ] {
                 if !(v.is_finite() && v >= 0.0) {
-                    return Err(bad(&format!("loops[{i}].{f}"), format!("must be finite and ≥ 0, got {v}")));
+                    return Err(bad(
+                        &format!("loops[{i}].{f}"),
+                        format!("must be finite and ≥ 0, got {v}"),
+                    ));
                 }
             }
         }
         if let Some(m) = &s.map {
             for (f, r, n) in [
-                ("map.friction_coefficient", m.friction_coefficient, m.friction_steps),
+                (
+                    "map.friction_coefficient",
+                    m.friction_coefficient,
+                    m.friction_steps,
+                ),
                 ("map.loss_factor", m.loss_factor, m.loss_factor_steps),
             ] {
                 if !(r[0].is_finite() && r[1].is_finite() && r[0] >= 0.0 && r[1] > r[0]) {
-                    return Err(bad(f, format!("must be [min, max] with 0 ≤ min < max, got {r:?}")));
+                    return Err(bad(
+                        f,
+                        format!("must be [min, max] with 0 ≤ min < max, got {r:?}"),
+                    ));
                 }
                 if !(2..=2000).contains(&n) {
-                    return Err(bad(&format!("{f}_steps").replace("coefficient_steps", "steps"), format!("must be 2..2000, got {n}")));
+                    return Err(bad(
+                        &format!("{f}_steps").replace("coefficient_steps", "steps"),
+                        format!("must be 2..2000, got {n}"),
+                    ));
                 }
             }
             let work = (m.friction_steps * m.loss_factor_steps) as f64
                 * (s.steady_cycles as f64 + s.ramp_cycles + 2.0)
                 * s.samples_per_cycle as f64;
             if work > 2e9 {
-                return Err(bad("map", format!("the map needs {work:.3e} samples (limit 2e9)")));
+                return Err(bad(
+                    "map",
+                    format!("the map needs {work:.3e} samples (limit 2e9)"),
+                ));
             }
         }
         if s.loops.is_empty() && s.map.is_none() {
-            return Err(bad("loops", "the scene asks for nothing: give [[loops]] and/or [map]".into()));
+            return Err(bad(
+                "loops",
+                "the scene asks for nothing: give [[loops]] and/or [map]".into(),
+            ));
         }
         Ok(s)
     }
@@ -580,9 +614,19 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
     let mut rep = Report::new(title);
     let mut written: Vec<PathBuf> = Vec::new();
     let p0 = scene.params(0.0, 0.0, 1);
-    rep.num("stiffness_n_per_m", "spring stiffness k", p0.stiffness_n_per_m, "N/m");
+    rep.num(
+        "stiffness_n_per_m",
+        "spring stiffness k",
+        p0.stiffness_n_per_m,
+        "N/m",
+    );
     rep.num("normal_force_n", "normal force N", p0.normal_force_n, "N");
-    rep.num("amplitude_m", "displacement amplitude X", p0.amplitude_m, "m");
+    rep.num(
+        "amplitude_m",
+        "displacement amplitude X",
+        p0.amplitude_m,
+        "m",
+    );
     rep.num("frequency_hz", "frequency", p0.frequency_hz, "Hz");
     let mut loops_json = Vec::new();
     let mut loop_series = Vec::new();
@@ -591,7 +635,11 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
         let (e, run) = energy(&p)?;
         let (e2, _) = energy(&scene.params(lc.friction_coefficient, lc.loss_factor, 2))?;
         let err = (e2.energy_per_cycle_j - e.energy_per_cycle_j).abs();
-        let label = if lc.label.is_empty() { format!("loop {}", i + 1) } else { lc.label.clone() };
+        let label = if lc.label.is_empty() {
+            format!("loop {}", i + 1)
+        } else {
+            lc.label.clone()
+        };
         rep.num_pm(
             &format!("loop_{}_energy_per_cycle_j", i + 1),
             &format!("{label}: μ = {}, η = {}: energy/cycle", lc.friction_coefficient, lc.loss_factor),
@@ -623,8 +671,15 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
         let f = run.trace.channel("force_n").unwrap_or(&[]);
         let n1 = p.samples_per_cycle + 1;
         loop_series.push(Series::line(
-            format!("{label}: μ = {}, η = {}", lc.friction_coefficient, lc.loss_factor),
-            x.iter().zip(f).take(n1).map(|(x, f)| (x * 1e3, *f)).collect(),
+            format!(
+                "{label}: μ = {}, η = {}",
+                lc.friction_coefficient, lc.loss_factor
+            ),
+            x.iter()
+                .zip(f)
+                .take(n1)
+                .map(|(x, f)| (x * 1e3, *f))
+                .collect(),
         ));
         if i == 0 {
             if let Some(pp) = opts.plot_path(&format!("{stem}-history")) {
@@ -636,13 +691,18 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
                 crate::plot::xy(
                     &pp,
                     &Chart {
-                        title: format!("Input displacement and force history, {label} (cf. Figures 8.2, 8.3)"),
+                        title: format!(
+                            "Input displacement and force history, {label} (cf. Figures 8.2, 8.3)"
+                        ),
                         x_label: "time (s)".into(),
                         y_label: "normalised (x/X, F/F_max)".into(),
                         ..Default::default()
                     },
                     &[
-                        Series::line("x / X", t.iter().zip(xf).map(|(t, x)| (*t, x / xmax)).collect()),
+                        Series::line(
+                            "x / X",
+                            t.iter().zip(xf).map(|(t, x)| (*t, x / xmax)).collect(),
+                        ),
                         Series::line(
                             format!("F / {} N", crate::report::fmt_num(fmax)),
                             t.iter().zip(ff).map(|(t, f)| (*t, f / fmax)).collect(),
@@ -658,7 +718,8 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
             crate::plot::xy(
                 &pp,
                 &Chart {
-                    title: "Hysteresis loops of the sliding SDOF model (cf. Figures 8.4–8.6)".into(),
+                    title: "Hysteresis loops of the sliding SDOF model (cf. Figures 8.4–8.6)"
+                        .into(),
                     x_label: "displacement (mm)".into(),
                     y_label: "force (N)".into(),
                     ..Default::default()
@@ -681,13 +742,17 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
                 emax = emax.max(c.energy_per_cycle_j);
                 emin = emin.min(c.energy_per_cycle_j);
                 err_abs = err_abs.max((c.energy_per_cycle_j - f.energy_per_cycle_j).abs());
-                ledger = ledger.max(
-                    (c.energy_per_cycle_j - c.friction_work_j - c.viscous_work_j).abs(),
-                );
+                ledger =
+                    ledger.max((c.energy_per_cycle_j - c.friction_work_j - c.viscous_work_j).abs());
             }
         }
         let scale = emax.max(1e-300);
-        rep.num("map_points", "map points (μ × η)", (map.mus.len() * map.etas.len()) as f64, "");
+        rep.num(
+            "map_points",
+            "map points (μ × η)",
+            (map.mus.len() * map.etas.len()) as f64,
+            "",
+        );
         rep.num("map_energy_min_j", "map energy/cycle min", emin, "J");
         rep.num("map_energy_max_j", "map energy/cycle max", emax, "J");
         // Analytic edges: η = 0 column against the Coulomb parallelogram; largest μ row
@@ -707,7 +772,8 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
             // stuck throughout iff the peak KV force stays below μN
             let fpk = pv.stiffness_n_per_m * pv.amplitude_m * (1.0 + eta * eta).sqrt();
             if fpk < pv.slip_force_n() {
-                visc = visc.max((map.cells[top][j].energy_per_cycle_j - pv.viscous_energy_j()).abs());
+                visc =
+                    visc.max((map.cells[top][j].energy_per_cycle_j - pv.viscous_energy_j()).abs());
                 visc_n += 1;
             }
         }
@@ -721,7 +787,10 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
         }
         rep.num(
             "map_viscous_edge_max_deviation_j",
-            &format!("μ = {} row vs π η k X² ({visc_n} stuck cells), max |Δ|", map.mus[top]),
+            &format!(
+                "μ = {} row vs π η k X² ({visc_n} stuck cells), max |Δ|",
+                map.mus[top]
+            ),
             visc,
             "J",
         );
@@ -731,7 +800,10 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
             err_abs,
             "J",
         )
-        .note_last(format!("{} of the map maximum", crate::report::fmt_num(err_abs / scale)));
+        .note_last(format!(
+            "{} of the map maximum",
+            crate::report::fmt_num(err_abs / scale)
+        ));
         rep.num(
             "map_ledger_closure_j",
             "ledger (friction + viscous) vs loop, max |Δ|",
