@@ -162,8 +162,10 @@ fn trace_is_written_in_the_bench_format() {
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("time_s,force_n,disp_m,accel_m_s2"));
     let n = lines.count();
-    // 10 cycles at 130 Hz sampled at 5 kHz
-    assert_eq!(n, (10.0f64 / 130.0 * 5000.0).floor() as usize + 1);
+    // 10 cycles (+ 1 for the phase of the first upward crossing) at 130 Hz, 5 kHz
+    assert_eq!(n, (11.0f64 / 130.0 * 5000.0).floor() as usize + 1);
+    let j = rep.to_json();
+    assert_eq!(j["cycles"].as_f64(), Some(10.0));
     assert!(dir.path().join("plots/rig-loop.png").exists());
     assert!(dir.path().join("plots/rig-force-terms.png").exists());
     // and the analyser reading the file back agrees with the in-memory result

@@ -228,3 +228,46 @@ fn bad_scenes_are_refused_with_the_field() {
         assert!(e.starts_with("b.toml") && e.contains(field), "{e}");
     }
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// Eq 3-29 for any stuck slider (μN above the peak Kelvin–Voigt force kX√(1+η²)).
+        #[test]
+        fn stuck_slider_dissipates_pi_eta_k_x2(
+            k in 10.0f64..1e6, x in 1e-6f64..1e-2, f in 0.5f64..500.0, eta in 0.0f64..1.5,
+            margin in 1.01f64..10.0,
+        ) {
+            let n = margin * k * x * (1.0 + eta * eta).sqrt();
+            let p = SliderParams {
+                stiffness_n_per_m: k, normal_force_n: n, friction_coefficient: 1.0,
+                loss_factor: eta, amplitude_m: x, frequency_hz: f, ramp_cycles: 1.5,
+                steady_cycles: 2, samples_per_cycle: 200,
+            };
+            let (e, _) = energy(&p).unwrap();
+            let want = std::f64::consts::PI * eta * k * x * x;
+            prop_assert!((e.energy_per_cycle_j - want).abs() <= 0.005 * want + 1e-12 * k * x * x);
+        }
+
+        /// The Jenkins parallelogram 4μN(X − μN/k) for any η = 0 slider that slips.
+        #[test]
+        fn coulomb_slider_dissipates_the_parallelogram(
+            k in 10.0f64..1e6, x in 1e-6f64..1e-2, f in 0.5f64..500.0, frac in 0.02f64..0.98,
+        ) {
+            let n = frac * k * x;
+            let p = SliderParams {
+                stiffness_n_per_m: k, normal_force_n: n, friction_coefficient: 1.0,
+                loss_factor: 0.0, amplitude_m: x, frequency_hz: f, ramp_cycles: 2.0,
+                steady_cycles: 2, samples_per_cycle: 400,
+            };
+            let (e, _) = energy(&p).unwrap();
+            let want = 4.0 * n * (x - n / k);
+            prop_assert!((e.energy_per_cycle_j / want - 1.0).abs() < 0.005,
+                "{} vs {want}", e.energy_per_cycle_j);
+        }
+    }
+}

@@ -55,10 +55,11 @@
 //! # Integration
 //! Classical fourth-order Runge–Kutta on the plate (and, when the spheres have mass, on each
 //! sphere centre), with an integer number of sub-steps per sample chosen so that
-//! `ω_max Δt ≤ 0.05` for the stiffest mode (plate on stinger, sphere on its contacts, the
+//! `ω_max Δt ≤ 0.2` for the stiffest mode (RK4 is stable to 2.8) (plate on stinger, sphere on its contacts, the
 //! regularised friction). The shaker amplitude ramps up smoothly over `ramp_cycles`
 //! (`sin²` envelope, zero slope at the start) and the trace is recorded after
-//! `settle_cycles` more cycles, as an oscilloscope capture would be.
+//! `settle_cycles` more cycles, as an oscilloscope capture would be; it holds `cycles + 1`
+//! cycles so that the analyser finds `cycles` whole loops from its first upward crossing.
 //!
 //! # Error estimate
 //! Every run is repeated at half the time step (same noise realisation: isolates the
@@ -139,7 +140,8 @@ pub struct Excitation {
     /// Further cycles before recording starts (default 3).
     #[serde(default = "d_settle")]
     pub settle_cycles: f64,
-    /// Recorded cycles (default 10).
+    /// Cycles to analyse (default 10); the trace holds one cycle more, so that whole
+    /// loops can start at the first upward crossing.
     #[serde(default = "d_cycles")]
     pub cycles: f64,
 }
@@ -473,7 +475,7 @@ impl ParticleRigScene {
                 ),
             ));
         }
-        let samples = e.cycles / e.frequency_hz * s.sample_rate_hz;
+        let samples = (e.cycles + 1.0) / e.frequency_hz * s.sample_rate_hz;
         if samples > 2e7 {
             return Err(bad(
                 "excitation.cycles",
@@ -1025,12 +1027,14 @@ pub fn simulate(
     let ex = &scene.excitation;
     let fs = sensors.sample_rate_hz;
     let wmax = model.omega_max();
-    let base = ((wmax / fs) / 0.05).ceil().max(1.0) as usize;
+    let base = ((wmax / fs) / 0.2).ceil().max(1.0) as usize;
     let sub = base * substep_factor.max(1);
     let dt = 1.0 / (fs * sub as f64);
     let t_start = (ex.ramp_cycles + ex.settle_cycles) / ex.frequency_hz;
     let n_skip = (t_start * fs).ceil() as usize;
-    let n_rec = (ex.cycles / ex.frequency_hz * fs).floor() as usize + 1;
+    // one cycle more than asked: the analyser starts at the first upward crossing, so it
+    // then finds `cycles` whole loops whatever the phase at the start of the record
+    let n_rec = ((ex.cycles + 1.0) / ex.frequency_hz * fs).floor() as usize + 1;
     let total_steps = (n_skip + n_rec) as f64 * sub as f64;
     if total_steps > 5e8 {
         return Err(Error::Invalid(format!(

@@ -93,7 +93,8 @@ impl SliderParams {
 /// The result of one slider run.
 #[derive(Debug, Clone)]
 pub struct SliderRun {
-    /// Uniform trace of the steady cycles: `time_s`, `disp_m`, `force_n`.
+    /// Uniform trace of the steady cycles (plus half a cycle at each end): `time_s`,
+    /// `disp_m`, `force_n`.
     pub trace: Trace,
     /// Trace of the whole run including the ramp (for Figures 8.2 and 8.3).
     pub full: Trace,
@@ -158,7 +159,8 @@ fn bisect(mut a: f64, mut b: f64, tol: f64, g: impl Fn(f64) -> f64) -> f64 {
     b
 }
 
-/// Run the slider: ramp, one settling cycle, then `steady_cycles` recorded cycles.
+/// Run the slider: ramp, one settling cycle, then `steady_cycles` recorded cycles (the
+/// trace holds half a cycle more at each end).
 pub fn simulate(p: &SliderParams) -> Result<SliderRun> {
     let check = |name: &str, v: f64, min_ok: bool| -> Result<()> {
         if v.is_finite() && (v > 0.0 || (min_ok && v == 0.0)) {
@@ -194,8 +196,14 @@ pub fn simulate(p: &SliderParams) -> Result<SliderRun> {
     let tol = 1e-14 * period;
     let h = period / p.samples_per_cycle as f64;
     let settle = (p.ramp_cycles.ceil() + 1.0) as usize;
-    let n_total = (settle + p.steady_cycles) * p.samples_per_cycle;
-    let n_rec0 = settle * p.samples_per_cycle;
+    // The ledger counts exactly the steady cycles [settle, settle + steady); the recorded
+    // trace reaches half a cycle beyond both ends so that the analyser, which starts at the
+    // first upward crossing, finds all `steady_cycles` whole cycles.
+    let half = p.samples_per_cycle / 2;
+    let n_led0 = settle * p.samples_per_cycle;
+    let n_led1 = (settle + p.steady_cycles) * p.samples_per_cycle;
+    let n_rec0 = n_led0 - half;
+    let n_total = n_led1 + half;
     let tau = c / k;
     let mut st = State {
         s: 0.0,
@@ -311,8 +319,8 @@ pub fn simulate(p: &SliderParams) -> Result<SliderRun> {
         }
     }
     let ncyc = p.steady_cycles as f64;
-    let friction = (wf_at[n_total] - wf_at[n_rec0]) / ncyc;
-    let viscous = (wd_at[n_total] - wd_at[n_rec0]) / ncyc;
+    let friction = (wf_at[n_led1] - wf_at[n_led0]) / ncyc;
+    let viscous = (wd_at[n_led1] - wd_at[n_led0]) / ncyc;
     let mut full = Trace::new(times.clone());
     full.set_channel("disp_m", xs.clone())?;
     full.set_channel("force_n", fsv.clone())?;
