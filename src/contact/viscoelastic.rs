@@ -44,6 +44,7 @@
 
 use crate::contact::hertz::effective_radius;
 use crate::error::{Error, Result};
+use crate::material::prony::PronySeries;
 
 /// Which bodies the viscoelastic contact joins (sets κ, see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -151,6 +152,16 @@ impl PronyHertz {
             delta_geo_m: 0.0,
             force_n: 0.0,
         })
+    }
+
+    /// A contact from a [`PronySeries`] (E_0 and relative weights, eq 3-19..3-22).
+    pub fn from_series(
+        series: &PronySeries,
+        nu: f64,
+        radius_m: f64,
+        pairing: Pairing,
+    ) -> Result<Self> {
+        Self::from_arms(series.e_inf(), &series.arms(), nu, radius_m, pairing)
     }
 
     /// Instantaneous material modulus E_0 = E_∞ + ΣE_i (Pa).

@@ -73,10 +73,9 @@ pub fn run_file(path: &Path, opts: &RunOptions) -> Result<Report> {
             .into())
         }
     };
-    let _ = opts; // used by the experiments' arms
-                  // Each virtual experiment adds its arm here.
-    #[allow(clippy::match_single_binding)]
+    // Each virtual experiment adds its arm here.
     match kind.as_str() {
+        "drop-test" => crate::rig::drop::run_scene(path, &text, opts),
         other => Err(
             InputError::new(path, format!("unknown scene kind '{other}'"))
                 .field("kind")
