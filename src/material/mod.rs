@@ -10,6 +10,11 @@
 //! - [`tts`]: time–temperature superposition — the WLF shift (eq 3-17, 3-18) and the
 //!   vertical (rubber-elasticity) shift E·T_ref/T in kelvin (eq 3-16).
 //! - [`dmta`]: DMTA isotherm files (Appendix A layout) read and validated.
+//! - [`artefacts`]: measurement artefacts detected, reported and excluded by an explicit rule.
+//! - [`master`]: master curves, shifts fitted from the data, C1/C2 fitted, collapse quality.
+//! - [`nnls`]: Lawson–Hanson non-negative least squares.
+//! - [`fit`]: Prony fitting (section 3.4) and the best E_0 of a thesis series.
+//! - [`analysis`]: the whole chain with defaults, as the CLI runs it.
 //! - [`model`]: a complete material model (Prony series at a reference temperature plus a
 //!   shift law) answering "storage modulus and loss factor at any (temperature, frequency)" —
 //!   the nomogram query of section 3.3.2.
@@ -27,10 +32,15 @@
 //! What it leaves out: nonlinear (amplitude-dependent) viscoelasticity, Poisson-ratio
 //! frequency dependence (ν is a constant), and temperature dependence other than TTS.
 
+pub mod analysis;
+pub mod artefacts;
 pub mod dmta;
 pub mod elastic;
+pub mod fit;
+pub mod master;
 pub mod model;
 pub mod models;
+pub mod nnls;
 pub mod prony;
 pub mod tts;
 
