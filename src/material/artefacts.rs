@@ -370,10 +370,17 @@ mod tests {
             .artefacts
             .iter()
             .all(|a| same_freq(a.frequency_hz, r.bad_channels_hz[0])));
-        // Override: keep that channel → nothing excluded.
+        // Override: keep that channel → none of its points is excluded (its spike then makes
+        // the neighbours look bad, which the rule reports rather than hides).
         let mut rule = ArtefactRule::default();
-        rule.keep_frequencies_hz.push(r.bad_channels_hz[0]);
-        assert_eq!(detect(&d, &rule, None, 280.0).unwrap().excluded_count(), 0);
+        let kept = r.bad_channels_hz[0];
+        rule.keep_frequencies_hz.push(kept);
+        let r2 = detect(&d, &rule, None, 280.0).unwrap();
+        assert!(r2
+            .artefacts
+            .iter()
+            .all(|a| !same_freq(a.frequency_hz, kept)));
+        assert!(r2.bad_channels_hz.iter().all(|&c| !same_freq(c, kept)));
         // Disabled rule keeps all; user exclusion still applies.
         let mut rule = ArtefactRule::keep_all();
         assert_eq!(detect(&d, &rule, None, 280.0).unwrap().excluded_count(), 0);
