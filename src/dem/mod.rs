@@ -1,2 +1,41 @@
-//! The Discrete Element Method engine (SPEC §4; thesis chapter 6): spheres, planar walls,
-//! neighbour search, leapfrog integration and the energy ledger.
+//! The Discrete Element Method engine (SPEC §4; thesis chapter 6, sections 6.2–6.3).
+//!
+//! **What it models.** Rigid spheres with translation and rotation (I = 2/5·mR² for a solid
+//! sphere — the thesis prints 2/3 in eq 6-11, which is the thin-shell value) inside a box of
+//! planar walls that moves rigidly with a prescribed or coupled motion ([`motion`]). Contacts
+//! are linear spring–dashpots in the normal direction (eq 6-1, 6-2, 6-21, 6-22) and
+//! incremental shear springs (eq 6-7, 6-8) with a parallel shear dashpot and Coulomb slip
+//! (eq 6-29, 6-30; the viscous shear force is dropped while sliding, section 6.2.3.3). Each
+//! pair type (particle–particle, particle–wall) has its own properties ([`params`]).
+//! Integration is the centred-difference (leapfrog) scheme of eq 6-12..6-16; the critical
+//! time step is eq 6-17 and the default step is 0.8 × that (section 6.2.2). Neighbours come
+//! from a cell grid with a Verlet skin; contacts and their shear history persist across steps.
+//!
+//! **Energy ledger** ([`ledger`]): every step, friction (slip increment × limited shear force),
+//! normal and shear viscous dissipation, translational and rotational kinetic energy,
+//! gravitational energy, stored spring energy and the work done by the walls. All work terms
+//! use the leapfrog mid-step velocity v̄ₙ = (vₙ₋½ + vₙ₊½)/2, for which ΔKE = Σ F·v̄ Δt holds
+//! exactly; the closure residual then measures only the contact-level discretisation (spring
+//! energies as state functions vs. the work done on them) and shrinks with Δt.
+//!
+//! **Packing** ([`packing`], section 6.3): random placement at a reduced radius (0.66), growth
+//! back to full size while falling under gravity, settling until the mean unbalanced force is
+//! small against the mean contact force; the settled bed is a checkpoint file reused by
+//! later runs.
+//!
+//! **Left out**: Hertz–Mindlin contacts, rolling resistance, non-spherical particles,
+//! finite wall edges (walls are infinite planes), wall flexibility, parallel force loops
+//! (a 200-sphere bed is too small to gain from threads; runs are thread-count independent
+//! because the engine is sequential with a fixed contact order).
+
+pub mod engine;
+pub mod ledger;
+pub mod motion;
+pub mod output;
+pub mod packing;
+pub mod params;
+
+pub use engine::{BoxDriver, World};
+pub use ledger::Ledger;
+pub use motion::{Motion, Sinusoid};
+pub use params::{ContactOptions, NormalTension, PairParams, ShearRotation};

@@ -1,0 +1,923 @@
+//! The DEM world: particles (structure of arrays), the walls of a rigid box, persistent
+//! contacts, the leapfrog step (eq 6-12..6-16) and the per-step energy ledger.
+//!
+//! Sign conventions: for a particle pair (a, b) with a < b the unit normal n points from a
+//! to b, the overlap is δ = R_a + R_b − |x_b − x_a| (eq 6-2), and u is the velocity of b's
+//! contact point relative to a's (eq 6-3, 6-4). The force on b is f_n·n + F_s (+ dashpots),
+//! on a its opposite. A wall has an inward unit normal m and plays the role of a.
+
+use super::ledger::Ledger;
+use super::motion::Motion;
+use super::params::{ContactOptions, NormalTension, PairParams, ShearRotation};
+use crate::error::{Error, Result};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+type V3 = Vector3<f64>;
+
+/// A planar wall fixed to the box: the box interior is `normal · (x − X_box) > offset`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Wall {
+    /// Inward unit normal.
+    pub normal: V3,
+    /// Plane offset along the normal in the box frame, m.
+    pub offset: f64,
+}
+
+/// Supplies the box displacement at the next step, given the force the particles exert on
+/// the box now. A prescribed motion ignores the force; a shaker-driven box integrates it.
+pub trait BoxDriver {
+    /// The box displacement at `t_next` (= tₙ + Δt), given the force of the particles on the
+    /// box at tₙ (N).
+    fn next_displacement(&mut self, t_next: f64, force_on_box: &V3) -> V3;
+}
+
+/// A [`BoxDriver`] following a prescribed [`Motion`].
+pub struct Prescribed<'a>(pub &'a dyn Motion);
+
+impl BoxDriver for Prescribed<'_> {
+    fn next_displacement(&mut self, t_next: f64, _f: &V3) -> V3 {
+        self.0.displacement(t_next)
+    }
+}
+
+/// One candidate pair from the neighbour list and its contact history.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pair {
+    /// First particle (i < j).
+    pub i: u32,
+    /// Second particle.
+    pub j: u32,
+    /// Stored shear force on j, N (zero when not touching).
+    pub fs: V3,
+    /// Contact normal at the last step (for rotating `fs`).
+    pub n: V3,
+    /// Whether the pair touched at the last step.
+    pub touching: bool,
+    /// Whether it was sliding at the last step.
+    pub sliding: bool,
+    #[serde(skip)]
+    cn: f64,
+    #[serde(skip)]
+    cs: f64,
+}
+
+impl Pair {
+    /// The pair's history only (damping coefficients zeroed; they are rebuilt on load).
+    pub fn history(&self) -> Pair {
+        Pair {
+            cn: 0.0,
+            cs: 0.0,
+            ..*self
+        }
+    }
+}
+
+/// Per-step counters (contacts and forces) from the last step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct StepStats {
+    /// Touching particle–particle contacts.
+    pub pp_contacts: usize,
+    /// Touching particle–wall contacts.
+    pub pw_contacts: usize,
+    /// Contacts sliding (at the Coulomb limit).
+    pub sliding_contacts: usize,
+    /// Sum of normal force magnitudes over touching contacts, N.
+    pub normal_force_sum_n: f64,
+    /// Sum over particles of |unbalanced force| = |F_contacts + m g|, N.
+    pub unbalanced_force_sum_n: f64,
+    /// Largest unbalanced force, N.
+    pub unbalanced_force_max_n: f64,
+}
+
+impl StepStats {
+    /// Mean contact normal force, N.
+    pub fn mean_contact_force_n(&self) -> f64 {
+        self.normal_force_sum_n / (self.pp_contacts + self.pw_contacts).max(1) as f64
+    }
+    /// Mean unbalanced force per particle over the mean contact force (section 6.3 criterion).
+    pub fn unbalanced_ratio(&self, n: usize) -> f64 {
+        (self.unbalanced_force_sum_n / n.max(1) as f64) / self.mean_contact_force_n()
+    }
+    /// Coordination number: contacts per particle, counting each pair contact twice and each
+    /// wall contact once.
+    pub fn coordination_number(&self, n: usize) -> f64 {
+        (2 * self.pp_contacts + self.pw_contacts) as f64 / n.max(1) as f64
+    }
+    /// Fraction of touching contacts that slide.
+    pub fn sliding_fraction(&self) -> f64 {
+        self.sliding_contacts as f64 / (self.pp_contacts + self.pw_contacts).max(1) as f64
+    }
+}
+
+/// Description of a world to build.
+#[derive(Debug, Clone)]
+pub struct WorldSpec {
+    /// Particle centres, m.
+    pub positions: Vec<V3>,
+    /// Radii, m.
+    pub radii: Vec<f64>,
+    /// Masses, kg.
+    pub masses: Vec<f64>,
+    /// Walls of the box.
+    pub walls: Vec<Wall>,
+    /// Escape planes: a particle whose centre has `normal·(x − X) < offset` has left the box.
+    pub escape: Vec<Wall>,
+    /// Particle–particle properties.
+    pub pp: PairParams,
+    /// Particle–wall properties.
+    pub pw: PairParams,
+    /// Contact-model options.
+    pub options: ContactOptions,
+    /// Gravity, m/s².
+    pub gravity: V3,
+    /// Time step, s; `None` = 0.8 × the critical step (eq 6-17).
+    pub time_step_s: Option<f64>,
+}
+
+/// The critical time step of eq 6-17 for one contact of each type: min over pair types of
+/// √(m_eff/k_n), √(m_eff/k_s) and √(I_min/(k_s R²)) (rotational stiffness of a shear spring
+/// at lever arm R).
+pub fn critical_time_step(
+    min_mass: f64,
+    min_radius: f64,
+    pp: &PairParams,
+    pw: &PairParams,
+    with_pairs: bool,
+) -> f64 {
+    let i_min = 0.4 * min_mass * min_radius * min_radius;
+    let mut t = f64::INFINITY;
+    let mut consider = |k: f64, m: f64, rot: bool| {
+        if k > 0.0 {
+            t = t.min((m / k).sqrt());
+            if rot {
+                t = t.min((i_min / (k * min_radius * min_radius)).sqrt());
+            }
+        }
+    };
+    if with_pairs {
+        consider(pp.normal_stiffness_n_per_m, 0.5 * min_mass, false);
+        consider(pp.shear_stiffness_n_per_m, 0.5 * min_mass, pp.has_shear());
+    }
+    consider(pw.normal_stiffness_n_per_m, min_mass, false);
+    consider(pw.shear_stiffness_n_per_m, min_mass, pw.has_shear());
+    t
+}
+
+/// Safety factor on the critical step (section 6.2.2).
+pub const SAFETY_FACTOR: f64 = 0.8;
+
+/// The DEM world. Velocities are stored at the half step (vₙ₋½ before a step).
+#[derive(Debug, Clone)]
+pub struct World {
+    /// Simulation time tₙ, s.
+    pub time: f64,
+    /// Time step, s.
+    pub dt: f64,
+    /// Number of steps taken.
+    pub steps: u64,
+    /// Positions xₙ, m.
+    pub pos: Vec<V3>,
+    /// Velocities vₙ₋½, m/s.
+    pub vel: Vec<V3>,
+    /// Angular velocities ωₙ₋½, rad/s.
+    pub omega: Vec<V3>,
+    /// Radii, m.
+    pub radius: Vec<f64>,
+    /// Masses, kg.
+    pub mass: Vec<f64>,
+    inv_mass: Vec<f64>,
+    inv_inertia: Vec<f64>,
+    wall_damping: Vec<(f64, f64)>,
+    force: Vec<V3>,
+    torque: Vec<V3>,
+    f_dn: Vec<V3>,
+    f_ds: Vec<V3>,
+    t_ds: Vec<V3>,
+    /// Gravity, m/s².
+    pub gravity: V3,
+    /// Particle–particle properties.
+    pub pp: PairParams,
+    /// Particle–wall properties.
+    pub pw: PairParams,
+    /// Contact options.
+    pub options: ContactOptions,
+    /// Box walls.
+    pub walls: Vec<Wall>,
+    escape: Vec<Wall>,
+    /// Stored wall-contact shear force per (particle, wall), index `i * walls.len() + w`.
+    pub wall_fs: Vec<V3>,
+    wall_sliding: Vec<bool>,
+    /// Box displacement Xₙ, m.
+    pub box_x: V3,
+    /// Box displacement Xₙ₋₁, m.
+    pub box_x_prev: V3,
+    /// Neighbour pairs with contact history (`None` when particles cannot meet: N < 2).
+    pub pairs: Option<Vec<Pair>>,
+    ref_pos: Vec<V3>,
+    ref_radius: Vec<f64>,
+    /// Verlet skin, m.
+    pub skin: f64,
+    rotation: bool,
+    /// PFC-style local damping coefficient (packing only; 0 while shaking).
+    pub local_damping: f64,
+    /// The energy ledger.
+    pub ledger: Ledger,
+    /// Counters from the last step.
+    pub stats: StepStats,
+    /// Number of neighbour-list rebuilds.
+    pub rebuilds: u64,
+    /// Force of the particles on the box at the last step, N.
+    pub force_on_box: V3,
+    /// Context for error messages ("shaking", "packing").
+    pub phase: &'static str,
+}
+
+fn sim_err(time_s: f64, particle: Option<usize>, message: String) -> Error {
+    Error::Simulation {
+        time_s,
+        particle,
+        message,
+    }
+}
+
+impl World {
+    /// Build a world; refuses a time step above the critical step of eq 6-17.
+    pub fn new(spec: WorldSpec) -> Result<Self> {
+        let n = spec.positions.len();
+        if spec.radii.len() != n || spec.masses.len() != n {
+            return Err(Error::Invalid(
+                "positions, radii and masses must have the same length".into(),
+            ));
+        }
+        if let Some((i, _)) = spec
+            .radii
+            .iter()
+            .zip(&spec.masses)
+            .enumerate()
+            .find(|(_, (r, m))| !(**r > 0.0 && r.is_finite() && **m > 0.0 && m.is_finite()))
+        {
+            return Err(sim_err(
+                0.0,
+                Some(i),
+                "radius and mass must be positive and finite".into(),
+            ));
+        }
+        let min_mass = spec.masses.iter().cloned().fold(f64::INFINITY, f64::min);
+        let min_radius = spec.radii.iter().cloned().fold(f64::INFINITY, f64::min);
+        let tcrit = if n == 0 {
+            f64::INFINITY
+        } else {
+            critical_time_step(min_mass, min_radius, &spec.pp, &spec.pw, n >= 2)
+        };
+        let dt = match spec.time_step_s {
+            Some(dt) => {
+                if !(dt > 0.0 && dt.is_finite()) {
+                    return Err(Error::Invalid(format!(
+                        "time step {dt} s must be positive and finite"
+                    )));
+                }
+                if dt > tcrit {
+                    return Err(sim_err(
+                        0.0,
+                        None,
+                        format!(
+                            "time step {dt:.3e} s is above the stable limit {tcrit:.3e} s \
+                             (critical step of eq 6-17); use at most {:.3e} s (0.8 × critical)",
+                            SAFETY_FACTOR * tcrit
+                        ),
+                    ));
+                }
+                dt
+            }
+            None => {
+                if tcrit.is_finite() {
+                    SAFETY_FACTOR * tcrit
+                } else {
+                    1e-5
+                }
+            }
+        };
+        let rotation = spec.pw.has_shear() || (n >= 2 && spec.pp.has_shear());
+        let inv_inertia = spec
+            .masses
+            .iter()
+            .zip(&spec.radii)
+            .map(|(m, r)| 1.0 / (0.4 * m * r * r))
+            .collect();
+        let nw = spec.walls.len();
+        let max_r = spec.radii.iter().cloned().fold(0.0, f64::max);
+        let mut w = World {
+            time: 0.0,
+            dt,
+            steps: 0,
+            vel: vec![V3::zeros(); n],
+            omega: vec![V3::zeros(); n],
+            inv_mass: spec.masses.iter().map(|m| 1.0 / m).collect(),
+            inv_inertia,
+            wall_damping: spec.masses.iter().map(|m| spec.pw.damping(*m)).collect(),
+            force: vec![V3::zeros(); n],
+            torque: vec![V3::zeros(); n],
+            f_dn: vec![V3::zeros(); n],
+            f_ds: vec![V3::zeros(); n],
+            t_ds: vec![V3::zeros(); n],
+            gravity: spec.gravity,
+            pp: spec.pp,
+            pw: spec.pw,
+            options: spec.options,
+            walls: spec.walls,
+            escape: spec.escape,
+            wall_fs: vec![V3::zeros(); n * nw],
+            wall_sliding: vec![false; n * nw],
+            box_x: V3::zeros(),
+            box_x_prev: V3::zeros(),
+            pairs: if n >= 2 { Some(Vec::new()) } else { None },
+            ref_pos: spec.positions.clone(),
+            ref_radius: spec.radii.clone(),
+            skin: 0.1 * max_r,
+            rotation,
+            local_damping: 0.0,
+            ledger: Ledger::default(),
+            stats: StepStats::default(),
+            rebuilds: 0,
+            force_on_box: V3::zeros(),
+            phase: "shaking",
+            pos: spec.positions,
+            radius: spec.radii,
+            mass: spec.masses,
+        };
+        w.rebuild_neighbours();
+        Ok(w)
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+    /// Whether rotation is integrated (false when no pair type can apply a torque).
+    pub fn has_rotation(&self) -> bool {
+        self.rotation
+    }
+
+    /// Total particle mass, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+
+    /// Place the box at `x_now` (time tₙ) having been at `x_prev` one step earlier.
+    pub fn set_box(&mut self, x_now: V3, x_prev: V3) {
+        self.box_x = x_now;
+        self.box_x_prev = x_prev;
+    }
+
+    /// Set a particle's radius (packing growth); the neighbour list accounts for it.
+    pub fn set_radius(&mut self, i: usize, r: f64) {
+        self.radius[i] = r;
+        let m = self.mass[i];
+        self.inv_inertia[i] = 1.0 / (0.4 * m * r * r);
+    }
+
+    /// Rebuild the neighbour list with a cell grid, keeping the contact history.
+    pub fn rebuild_neighbours(&mut self) {
+        let Some(old) = self.pairs.take() else {
+            return;
+        };
+        self.rebuilds += 1;
+        let n = self.pos.len();
+        let max_r = self.radius.iter().cloned().fold(0.0, f64::max);
+        let cut_extra = self.skin;
+        let cell = 2.0 * max_r + cut_extra;
+        let mut lo = V3::repeat(f64::INFINITY);
+        let mut hi = V3::repeat(f64::NEG_INFINITY);
+        for p in &self.pos {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let dims: [usize; 3] = std::array::from_fn(|k| {
+            let span = hi[k] - lo[k];
+            if span.is_finite() {
+                ((span / cell).floor() as usize + 1).min(1 << 10)
+            } else {
+                1
+            }
+        });
+        let cell_of = |p: &V3| -> [usize; 3] {
+            std::array::from_fn(|k| {
+                let c = ((p[k] - lo[k]) / cell).floor();
+                if c.is_finite() && c > 0.0 {
+                    (c as usize).min(dims[k] - 1)
+                } else {
+                    0
+                }
+            })
+        };
+        let ncells = dims[0] * dims[1] * dims[2];
+        let idx = |c: [usize; 3]| (c[2] * dims[1] + c[1]) * dims[0] + c[0];
+        // Counting sort of particles into cells (deterministic order).
+        let mut start = vec![0usize; ncells + 1];
+        let cells: Vec<usize> = self.pos.iter().map(|p| idx(cell_of(p))).collect();
+        for &c in &cells {
+            start[c + 1] += 1;
+        }
+        for c in 0..ncells {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut members = vec![0u32; n];
+        for (i, &c) in cells.iter().enumerate() {
+            members[fill[c]] = i as u32;
+            fill[c] += 1;
+        }
+        let mut pairs: Vec<Pair> = Vec::with_capacity(old.len().max(4 * n));
+        for i in 0..n {
+            let ci = cell_of(&self.pos[i]);
+            for dz in -1i64..=1 {
+                for dy in -1i64..=1 {
+                    for dx in -1i64..=1 {
+                        let c = [ci[0] as i64 + dx, ci[1] as i64 + dy, ci[2] as i64 + dz];
+                        if (0..3).any(|k| c[k] < 0 || c[k] >= dims[k] as i64) {
+                            continue;
+                        }
+                        let cc = idx([c[0] as usize, c[1] as usize, c[2] as usize]);
+                        for &j in &members[start[cc]..start[cc + 1]] {
+                            let j = j as usize;
+                            if j <= i {
+                                continue;
+                            }
+                            let d2 = (self.pos[j] - self.pos[i]).norm_squared();
+                            let reach = self.radius[i] + self.radius[j] + cut_extra;
+                            if d2 < reach * reach {
+                                let m_eff =
+                                    self.mass[i] * self.mass[j] / (self.mass[i] + self.mass[j]);
+                                let (cn, cs) = self.pp.damping(m_eff);
+                                pairs.push(Pair {
+                                    i: i as u32,
+                                    j: j as u32,
+                                    fs: V3::zeros(),
+                                    n: V3::zeros(),
+                                    touching: false,
+                                    sliding: false,
+                                    cn,
+                                    cs,
+                                });
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        pairs.sort_unstable_by_key(|p| (p.i, p.j));
+        // Carry the history over (both lists sorted by (i, j)).
+        let mut k = 0;
+        for p in pairs.iter_mut() {
+            while k < old.len() && (old[k].i, old[k].j) < (p.i, p.j) {
+                k += 1;
+            }
+            if k < old.len() && (old[k].i, old[k].j) == (p.i, p.j) {
+                p.fs = old[k].fs;
+                p.n = old[k].n;
+                p.touching = old[k].touching;
+                p.sliding = old[k].sliding;
+            }
+        }
+        self.pairs = Some(pairs);
+        self.ref_pos.clone_from(&self.pos);
+        self.ref_radius.clone_from(&self.radius);
+    }
+
+    /// Restore contact history (e.g. from a checkpoint) for pairs that are in the list.
+    pub fn restore_pairs(&mut self, saved: &[Pair]) {
+        if let Some(pairs) = self.pairs.as_mut() {
+            let mut sorted: Vec<Pair> = saved.to_vec();
+            sorted.sort_unstable_by_key(|p| (p.i, p.j));
+            let mut k = 0;
+            for p in pairs.iter_mut() {
+                while k < sorted.len() && (sorted[k].i, sorted[k].j) < (p.i, p.j) {
+                    k += 1;
+                }
+                if k < sorted.len() && (sorted[k].i, sorted[k].j) == (p.i, p.j) {
+                    p.fs = sorted[k].fs;
+                    p.n = sorted[k].n;
+                    p.touching = sorted[k].touching;
+                    p.sliding = sorted[k].sliding;
+                }
+            }
+        }
+    }
+
+    fn needs_rebuild(&self) -> bool {
+        if self.pairs.is_none() {
+            return false;
+        }
+        let mut max_d2: f64 = 0.0;
+        let mut max_grow: f64 = 0.0;
+        for i in 0..self.pos.len() {
+            max_d2 = max_d2.max((self.pos[i] - self.ref_pos[i]).norm_squared());
+            max_grow = max_grow.max(self.radius[i] - self.ref_radius[i]);
+        }
+        2.0 * (max_d2.sqrt() + max_grow) > self.skin
+    }
+
+    /// Advance one step: forces at tₙ, box to Xₙ₊₁ from the driver, leapfrog update
+    /// (eq 6-14..6-16), ledger. Errors name the particle and the time.
+    pub fn step(&mut self, driver: &mut dyn BoxDriver) -> Result<()> {
+        if self.needs_rebuild() {
+            self.rebuild_neighbours();
+        }
+        let dt = self.dt;
+        let t = self.time;
+        for v in [
+            &mut self.force,
+            &mut self.torque,
+            &mut self.f_dn,
+            &mut self.f_ds,
+            &mut self.t_ds,
+        ] {
+            v.iter_mut().for_each(|x| *x = V3::zeros());
+        }
+        let mut stats = StepStats::default();
+        let mut friction = 0.0;
+        let mut spring_n = 0.0;
+        let mut spring_s = 0.0;
+        let clamp = self.options.normal_tension == NormalTension::Clamp;
+        let rot_mode = self.options.shear_rotation;
+
+        // ---- particle–particle contacts ----
+        if let Some(pairs) = self.pairs.as_mut() {
+            let kn = self.pp.normal_stiffness_n_per_m;
+            let ks = self.pp.shear_stiffness_n_per_m;
+            let mu = self.pp.friction_coefficient;
+            let shear = self.pp.has_shear();
+            for p in pairs.iter_mut() {
+                let (a, b) = (p.i as usize, p.j as usize);
+                let d = self.pos[b] - self.pos[a];
+                let dist2 = d.norm_squared();
+                let rsum = self.radius[a] + self.radius[b];
+                if dist2 >= rsum * rsum || dist2.is_nan() {
+                    if p.touching {
+                        p.touching = false;
+                        p.sliding = false;
+                        p.fs = V3::zeros();
+                    }
+                    if dist2.is_nan() {
+                        return Err(sim_err(
+                            t,
+                            Some(a),
+                            format!("non-finite position (pair with particle {b})"),
+                        ));
+                    }
+                    continue;
+                }
+                let dist = dist2.sqrt();
+                let n = d / dist;
+                let delta = rsum - dist;
+                let ra = self.radius[a] - 0.5 * delta;
+                let rb = self.radius[b] - 0.5 * delta;
+                let wsum = self.omega[a] * ra + self.omega[b] * rb;
+                let u = self.vel[b] - self.vel[a] - wsum.cross(&n);
+                let un = u.dot(&n);
+                let f_spring = kn * delta;
+                let mut fn_tot = f_spring - p.cn * un;
+                if clamp && fn_tot < 0.0 {
+                    fn_tot = 0.0;
+                }
+                let f_damp_n = fn_tot - f_spring;
+                spring_n += 0.5 * kn * delta * delta;
+                stats.pp_contacts += 1;
+                stats.normal_force_sum_n += fn_tot.abs();
+                let mut fb = n * fn_tot;
+                let fdn = n * f_damp_n;
+                let mut fds = V3::zeros();
+                if shear {
+                    let ut = u - n * un;
+                    // Carry the stored shear force into the new tangent plane.
+                    let mut fs = p.fs;
+                    if p.touching {
+                        let mag2 = fs.norm_squared();
+                        if mag2 > 0.0 {
+                            match rot_mode {
+                                ShearRotation::Rotate => {
+                                    let tilt = p.n.cross(&n);
+                                    fs -= fs.cross(&tilt);
+                                    let spin = 0.5 * (self.omega[a] + self.omega[b]).dot(&n) * dt;
+                                    fs -= fs.cross(&(n * spin));
+                                    fs -= n * fs.dot(&n);
+                                    let m2 = fs.norm_squared();
+                                    if m2 > 0.0 {
+                                        fs *= (mag2 / m2).sqrt();
+                                    }
+                                }
+                                ShearRotation::ProjectRescale => {
+                                    fs -= n * fs.dot(&n);
+                                    let m2 = fs.norm_squared();
+                                    if m2 > 0.0 {
+                                        fs *= (mag2 / m2).sqrt();
+                                    }
+                                }
+                                ShearRotation::Project => {
+                                    fs -= n * fs.dot(&n);
+                                }
+                            }
+                        }
+                    } else {
+                        fs = V3::zeros();
+                    }
+                    fs -= ut * (ks * dt);
+                    let limit = mu * f_spring;
+                    let mag = fs.norm();
+                    if mag > limit {
+                        let lim_fs = if mag > 0.0 { fs * (limit / mag) } else { fs };
+                        friction += if ks > 0.0 {
+                            limit * (mag - limit) / ks
+                        } else {
+                            limit * ut.norm() * dt
+                        };
+                        fs = lim_fs;
+                        p.sliding = true;
+                        stats.sliding_contacts += 1;
+                    } else {
+                        p.sliding = false;
+                        fds = ut * (-p.cs);
+                    }
+                    if ks > 0.0 {
+                        spring_s += fs.norm_squared() / (2.0 * ks);
+                    }
+                    p.fs = fs;
+                    let ft = fs + fds;
+                    fb += ft;
+                    let tq = n.cross(&ft);
+                    self.torque[a] -= tq * ra;
+                    self.torque[b] -= tq * rb;
+                    let tqd = n.cross(&fds);
+                    self.t_ds[a] -= tqd * ra;
+                    self.t_ds[b] -= tqd * rb;
+                }
+                p.n = n;
+                p.touching = true;
+                self.force[b] += fb;
+                self.force[a] -= fb;
+                self.f_dn[b] += fdn;
+                self.f_dn[a] -= fdn;
+                self.f_ds[b] += fds;
+                self.f_ds[a] -= fds;
+            }
+        }
+
+        // ---- particle–wall contacts ----
+        let vw = (self.box_x - self.box_x_prev) / dt;
+        let nw = self.walls.len();
+        let mut wall_total = V3::zeros();
+        let mut wall_dn = V3::zeros();
+        let mut wall_ds = V3::zeros();
+        {
+            let kn = self.pw.normal_stiffness_n_per_m;
+            let ks = self.pw.shear_stiffness_n_per_m;
+            let mu = self.pw.friction_coefficient;
+            let shear = self.pw.has_shear();
+            for i in 0..self.pos.len() {
+                let rel = self.pos[i] - self.box_x;
+                for w in 0..nw {
+                    let wall = self.walls[w];
+                    let dw = wall.normal.dot(&rel) - wall.offset;
+                    let k = i * nw + w;
+                    let r = self.radius[i];
+                    if dw >= r || dw.is_nan() {
+                        if self.wall_fs[k] != V3::zeros() || self.wall_sliding[k] {
+                            self.wall_fs[k] = V3::zeros();
+                            self.wall_sliding[k] = false;
+                        }
+                        continue;
+                    }
+                    let m = wall.normal;
+                    let delta = r - dw;
+                    let rp = r - 0.5 * delta;
+                    let u = self.vel[i] - vw + m.cross(&self.omega[i]) * rp;
+                    let un = u.dot(&m);
+                    let (cn, cs) = self.wall_damping[i];
+                    let f_spring = kn * delta;
+                    let mut fn_tot = f_spring - cn * un;
+                    if clamp && fn_tot < 0.0 {
+                        fn_tot = 0.0;
+                    }
+                    spring_n += 0.5 * kn * delta * delta;
+                    stats.pw_contacts += 1;
+                    stats.normal_force_sum_n += fn_tot.abs();
+                    let mut f = m * fn_tot;
+                    let fdn = m * (fn_tot - f_spring);
+                    let mut fds = V3::zeros();
+                    if shear {
+                        let ut = u - m * un;
+                        let mut fs = self.wall_fs[k];
+                        fs -= m * fs.dot(&m);
+                        fs -= ut * (ks * dt);
+                        let limit = mu * f_spring;
+                        let mag = fs.norm();
+                        if mag > limit {
+                            friction += if ks > 0.0 {
+                                limit * (mag - limit) / ks
+                            } else {
+                                limit * ut.norm() * dt
+                            };
+                            if mag > 0.0 {
+                                fs *= limit / mag;
+                            }
+                            self.wall_sliding[k] = true;
+                            stats.sliding_contacts += 1;
+                        } else {
+                            self.wall_sliding[k] = false;
+                            fds = ut * (-cs);
+                        }
+                        if ks > 0.0 {
+                            spring_s += fs.norm_squared() / (2.0 * ks);
+                        }
+                        self.wall_fs[k] = fs;
+                        let ft = fs + fds;
+                        f += ft;
+                        // torque = r × F with r = −rp·m
+                        self.torque[i] -= m.cross(&ft) * rp;
+                        self.t_ds[i] -= m.cross(&fds) * rp;
+                    }
+                    self.force[i] += f;
+                    self.f_dn[i] += fdn;
+                    self.f_ds[i] += fds;
+                    wall_total += f;
+                    wall_dn += fdn;
+                    wall_ds += fds;
+                }
+            }
+        }
+        self.force_on_box = -wall_total;
+
+        // ---- box to X_{n+1} ----
+        let box_next = driver.next_displacement(t + dt, &self.force_on_box);
+        if !(box_next.iter().all(|v| v.is_finite())) {
+            return Err(sim_err(t, None, "non-finite box displacement".into()));
+        }
+        let vw_bar = (box_next - self.box_x_prev) / (2.0 * dt);
+
+        // ---- leapfrog update (eq 6-14, 6-15, 6-16) and ledger ----
+        let g = self.gravity;
+        let mut ke_t = 0.0;
+        let mut ke_r = 0.0;
+        let mut pe = 0.0;
+        let mut w_dn = 0.0;
+        let mut w_ds = 0.0;
+        let mut w_local = 0.0;
+        let alpha = self.local_damping;
+        for i in 0..self.pos.len() {
+            let f = self.force[i];
+            if !(f.iter().all(|v| v.is_finite())) || !self.torque[i].iter().all(|v| v.is_finite()) {
+                return Err(sim_err(
+                    t,
+                    Some(i),
+                    format!(
+                        "non-finite force on particle {i} ({}, {}, {}) N",
+                        f.x, f.y, f.z
+                    ),
+                ));
+            }
+            let m = self.mass[i];
+            let unbalanced = f + g * m;
+            let ub = unbalanced.norm();
+            stats.unbalanced_force_sum_n += ub;
+            stats.unbalanced_force_max_n = stats.unbalanced_force_max_n.max(ub);
+            let v_old = self.vel[i];
+            let mut ftot = unbalanced;
+            let mut fl = V3::zeros();
+            if alpha > 0.0 {
+                // PFC local damping: −α|F_k| sign(v_k) per component (packing only).
+                fl = V3::from_fn(|k, _| -alpha * ftot[k].abs() * v_old[k].signum());
+                ftot += fl;
+            }
+            let v_new = v_old + ftot * (self.inv_mass[i] * dt);
+            let vbar = 0.5 * (v_old + v_new);
+            w_local -= fl.dot(&vbar) * dt;
+            w_dn += self.f_dn[i].dot(&vbar);
+            w_ds += self.f_ds[i].dot(&vbar);
+            ke_t += 0.5 * m * v_new.norm_squared();
+            let x_new = self.pos[i] + v_new * dt;
+            pe -= m * g.dot(&(0.5 * (self.pos[i] + x_new)));
+            self.vel[i] = v_new;
+            self.pos[i] = x_new;
+            if self.rotation {
+                let w_old = self.omega[i];
+                let mut tq = self.torque[i];
+                let mut tl = V3::zeros();
+                if alpha > 0.0 {
+                    tl = V3::from_fn(|k, _| -alpha * tq[k].abs() * w_old[k].signum());
+                    tq += tl;
+                }
+                let w_new = w_old + tq * (self.inv_inertia[i] * dt);
+                let wbar = 0.5 * (w_old + w_new);
+                w_local -= tl.dot(&wbar) * dt;
+                w_ds += self.t_ds[i].dot(&wbar);
+                ke_r += 0.5 / self.inv_inertia[i] * w_new.norm_squared();
+                self.omega[i] = w_new;
+            }
+        }
+        let l = &mut self.ledger;
+        l.friction_j += friction;
+        l.viscous_normal_j += (wall_dn.dot(&vw_bar) - w_dn) * dt;
+        l.viscous_shear_j += (wall_ds.dot(&vw_bar) - w_ds) * dt;
+        l.local_damping_j += w_local;
+        l.wall_work_j += wall_total.dot(&vw_bar) * dt;
+        l.kinetic_translational_j = ke_t;
+        l.kinetic_rotational_j = ke_r;
+        l.gravitational_j = pe;
+        l.spring_normal_j = spring_n;
+        l.spring_shear_j = spring_s;
+        self.box_x_prev = self.box_x;
+        self.box_x = box_next;
+        self.time = t + dt;
+        l.time_s = self.time;
+        self.steps += 1;
+        self.stats = stats;
+
+        // ---- escape check ----
+        for i in 0..self.pos.len() {
+            let rel = self.pos[i] - self.box_x;
+            for e in &self.escape {
+                if e.normal.dot(&rel) < e.offset {
+                    return Err(sim_err(
+                        self.time,
+                        Some(i),
+                        format!(
+                            "particle {i} left the box during {} (centre at ({:.4}, {:.4}, {:.4}) m in the box frame)",
+                            self.phase, rel.x, rel.y, rel.z
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Run `n` steps under a prescribed motion.
+    pub fn run_prescribed(&mut self, motion: &dyn Motion, n: u64) -> Result<()> {
+        let mut d = Prescribed(motion);
+        for _ in 0..n {
+            self.step(&mut d)?;
+        }
+        Ok(())
+    }
+
+    /// Recompute the ledger's state energies from the current velocities, positions and
+    /// stored contact forces (e.g. after loading a checkpoint) and reset the cumulative works.
+    pub fn reset_ledger(&mut self) {
+        let g = self.gravity;
+        let dt = self.dt;
+        let mut ke_t = 0.0;
+        let mut ke_r = 0.0;
+        let mut pe = 0.0;
+        for i in 0..self.pos.len() {
+            ke_t += 0.5 * self.mass[i] * self.vel[i].norm_squared();
+            ke_r += 0.5 / self.inv_inertia[i] * self.omega[i].norm_squared();
+            pe -= self.mass[i] * g.dot(&(self.pos[i] - 0.5 * self.vel[i] * dt));
+        }
+        let (mut sn, mut ss) = (0.0, 0.0);
+        if let Some(pairs) = &self.pairs {
+            let (kn, ks) = (
+                self.pp.normal_stiffness_n_per_m,
+                self.pp.shear_stiffness_n_per_m,
+            );
+            for p in pairs {
+                let (a, b) = (p.i as usize, p.j as usize);
+                let delta = self.radius[a] + self.radius[b] - (self.pos[b] - self.pos[a]).norm();
+                if delta > 0.0 {
+                    sn += 0.5 * kn * delta * delta;
+                    if ks > 0.0 {
+                        ss += p.fs.norm_squared() / (2.0 * ks);
+                    }
+                }
+            }
+        }
+        let (kn, ks) = (
+            self.pw.normal_stiffness_n_per_m,
+            self.pw.shear_stiffness_n_per_m,
+        );
+        let nw = self.walls.len();
+        for i in 0..self.pos.len() {
+            for (w, wall) in self.walls.iter().enumerate() {
+                let delta =
+                    self.radius[i] - (wall.normal.dot(&(self.pos[i] - self.box_x)) - wall.offset);
+                if delta > 0.0 {
+                    sn += 0.5 * kn * delta * delta;
+                    if ks > 0.0 {
+                        ss += self.wall_fs[i * nw + w].norm_squared() / (2.0 * ks);
+                    }
+                }
+            }
+        }
+        let l = &mut self.ledger;
+        l.kinetic_translational_j = ke_t;
+        l.kinetic_rotational_j = if self.rotation { ke_r } else { 0.0 };
+        l.gravitational_j = pe;
+        l.spring_normal_j = sn;
+        l.spring_shear_j = ss;
+        l.reset();
+    }
+}
