@@ -265,6 +265,8 @@ pub fn fit_material(
         shift: analysis.law.clone(),
         prony: fit.series.clone(),
         valid_reduced_frequency_hz: analysis.curve.reduced_frequency_range_hz(),
+        fit_rms_log10_storage: Some(fit.errors.rms_log10_storage),
+        fit_rms_tan_delta: Some(fit.errors.rms_tan_delta),
     };
     Ok(MaterialFit {
         analysis,

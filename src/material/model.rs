@@ -36,6 +36,12 @@ pub struct MaterialModel {
     /// over, if known: queries outside it are flagged as extrapolated.
     #[serde(default)]
     pub valid_reduced_frequency_hz: Option<(f64, f64)>,
+    /// RMS error of the Prony fit in log10 E' (decades) against its master curve, if known.
+    #[serde(default)]
+    pub fit_rms_log10_storage: Option<f64>,
+    /// RMS error of the Prony fit in tan δ against its master curve, if known.
+    #[serde(default)]
+    pub fit_rms_tan_delta: Option<f64>,
 }
 
 /// The answer to a nomogram query.
@@ -80,6 +86,8 @@ impl MaterialModel {
             shift: ShiftLaw::Wlf(crate::material::tts::Wlf::blue_elastomer()),
             prony: PronySeries::from_csv(path, e0_pa)?,
             valid_reduced_frequency_hz: None,
+            fit_rms_log10_storage: None,
+            fit_rms_tan_delta: None,
         })
     }
 
@@ -210,6 +218,8 @@ mod tests {
             shift: ShiftLaw::Wlf(Wlf::blue_elastomer()),
             prony: PronySeries::from_moduli(2e6, &[(1e7, 1e-4), (1e8, 1e-6)]).unwrap(),
             valid_reduced_frequency_hz: Some((0.01, 1e9)),
+            fit_rms_log10_storage: Some(0.02),
+            fit_rms_tan_delta: None,
         }
     }
 
