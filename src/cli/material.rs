@@ -29,13 +29,13 @@ pub struct Args {
 #[derive(Debug, clap::Subcommand)]
 enum Cmd {
     /// Build the master curve: artefacts, shifts fitted from the data, C1/C2, collapse quality.
-    Master(MasterArgs),
+    Master(Box<MasterArgs>),
     /// Fit a Prony series to the master curve; compare with the thesis's series.
-    Fit(FitArgs),
+    Fit(Box<FitArgs>),
     /// Storage modulus and loss factor at a temperature and frequency (the nomogram).
-    Query(QueryArgs),
+    Query(Box<QueryArgs>),
     /// Kelvin–Voigt equivalent at one frequency and its error over a band (Figure 6.2).
-    Kv(KvArgs),
+    Kv(Box<KvArgs>),
 }
 
 /// Options shared by every subcommand that builds a master curve.
@@ -305,10 +305,10 @@ struct KvArgs {
 /// Run `grainrig material`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     match a.cmd {
-        Cmd::Master(m) => master(m),
-        Cmd::Fit(f) => fit(f),
-        Cmd::Query(q) => query(q),
-        Cmd::Kv(k) => kv(k),
+        Cmd::Master(m) => master(*m),
+        Cmd::Fit(f) => fit(*f),
+        Cmd::Query(q) => query(*q),
+        Cmd::Kv(k) => kv(*k),
     }
 }
 
