@@ -3,6 +3,8 @@
 //! turn simulated signals into bench-like traces (sample rate, noise, quantisation).
 //! Rigs never compute their own results except through the [`crate::signal`] analysers.
 
+pub mod camera;
+pub mod drop;
 pub mod particle;
 pub mod scene;
 pub mod sdof;
