@@ -1359,6 +1359,19 @@ fn report(scene: &ParticleRigScene, rr: &RigRun, written: &[PathBuf]) -> Report 
     }
     if let Some(s) = g.shape_factor {
         rep.num("shape_factor", "eq 5-19 shape factor S", s, "");
+        if let Some(v) = scene
+            .reference
+            .as_ref()
+            .and_then(|x| x.predicted_stiffness_n_per_m)
+        {
+            rep.line(format!(
+                "eq 5-19 from the specimen's dimensions and modulus gives {} N/m, {} × the \
+                 thesis's predicted {} N/m",
+                crate::report::fmt_num(g.stiffness_per_particle_n_per_m),
+                crate::report::fmt_num(g.stiffness_per_particle_n_per_m / v),
+                crate::report::fmt_num(v)
+            ));
+        }
     }
     if g.spheres {
         rep.num(
