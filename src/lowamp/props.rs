@@ -1,0 +1,188 @@
+//! Frequency-dependent material properties the equivalent-solid model runs on: the
+//! [`Viscoelastic`] trait (storage modulus E'(f) and loss factor η(f)) and three small
+//! implementations — constant properties (the thesis's "without frequency dependence" curve of
+//! Figure 4.8), a table interpolated in log-frequency (e.g. a master curve read at one
+//! temperature), and any closure.
+
+use crate::error::{Error, InputError, Result};
+use std::path::Path;
+
+/// A linear viscoelastic material seen at one frequency at a time.
+pub trait Viscoelastic {
+    /// Storage modulus E'(f), Pa.
+    fn storage_modulus_pa(&self, frequency_hz: f64) -> f64;
+    /// Loss factor η(f) = E''/E'.
+    fn loss_factor(&self, frequency_hz: f64) -> f64;
+}
+
+impl<T: Viscoelastic + ?Sized> Viscoelastic for &T {
+    fn storage_modulus_pa(&self, f: f64) -> f64 {
+        (**self).storage_modulus_pa(f)
+    }
+    fn loss_factor(&self, f: f64) -> f64 {
+        (**self).loss_factor(f)
+    }
+}
+
+impl<T: Viscoelastic + ?Sized> Viscoelastic for Box<T> {
+    fn storage_modulus_pa(&self, f: f64) -> f64 {
+        (**self).storage_modulus_pa(f)
+    }
+    fn loss_factor(&self, f: f64) -> f64 {
+        (**self).loss_factor(f)
+    }
+}
+
+/// Frequency-independent properties.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantMaterial {
+    /// Storage modulus, Pa.
+    pub storage_modulus_pa: f64,
+    /// Loss factor.
+    pub loss_factor: f64,
+}
+
+impl ConstantMaterial {
+    /// Freeze another material's properties at one frequency.
+    pub fn frozen_at(m: &dyn Viscoelastic, frequency_hz: f64) -> Self {
+        Self {
+            storage_modulus_pa: m.storage_modulus_pa(frequency_hz),
+            loss_factor: m.loss_factor(frequency_hz),
+        }
+    }
+}
+
+impl Viscoelastic for ConstantMaterial {
+    fn storage_modulus_pa(&self, _: f64) -> f64 {
+        self.storage_modulus_pa
+    }
+    fn loss_factor(&self, _: f64) -> f64 {
+        self.loss_factor
+    }
+}
+
+/// A closure `f ↦ (E'(f), η(f))` as a material.
+pub struct FnMaterial<F>(pub F);
+
+impl<F: Fn(f64) -> (f64, f64)> Viscoelastic for FnMaterial<F> {
+    fn storage_modulus_pa(&self, f: f64) -> f64 {
+        (self.0)(f).0
+    }
+    fn loss_factor(&self, f: f64) -> f64 {
+        (self.0)(f).1
+    }
+}
+
+/// Tabulated properties, interpolated linearly in (log f, log E') and (log f, η); beyond the
+/// table the end segments are extended (and [`TabulatedMaterial::covers`] says so).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TabulatedMaterial {
+    log_f: Vec<f64>,
+    log_e: Vec<f64>,
+    eta: Vec<f64>,
+}
+
+impl TabulatedMaterial {
+    /// From rows (frequency_hz, storage_modulus_pa, loss_factor); at least two rows,
+    /// strictly increasing positive frequencies, positive moduli, finite non-negative loss.
+    pub fn new(rows: &[(f64, f64, f64)]) -> Result<Self> {
+        if rows.len() < 2 {
+            return Err(Error::Invalid(
+                "a material table needs at least two frequencies".into(),
+            ));
+        }
+        for (i, w) in rows.windows(2).enumerate() {
+            if !(w[1].0 > w[0].0) {
+                return Err(Error::Invalid(format!(
+                    "material table frequencies must increase strictly (row {})",
+                    i + 2
+                )));
+            }
+        }
+        for (i, r) in rows.iter().enumerate() {
+            if !(r.0 > 0.0 && r.0.is_finite() && r.1 > 0.0 && r.1.is_finite())
+                || !(r.2 >= 0.0 && r.2.is_finite())
+            {
+                return Err(Error::Invalid(format!(
+                    "material table row {}: need f > 0, E' > 0, η ≥ 0 (finite)",
+                    i + 1
+                )));
+            }
+        }
+        Ok(Self {
+            log_f: rows.iter().map(|r| r.0.ln()).collect(),
+            log_e: rows.iter().map(|r| r.1.ln()).collect(),
+            eta: rows.iter().map(|r| r.2).collect(),
+        })
+    }
+
+    /// Read a CSV with columns `frequency_hz, storage_modulus_pa, loss_factor` (header
+    /// row; other columns ignored). Errors name the file, line and column.
+    pub fn from_csv(path: &Path) -> Result<Self> {
+        let rows = super::table::read_columns(
+            path,
+            &["frequency_hz", "storage_modulus_pa", "loss_factor"],
+        )?;
+        let v: Vec<_> = rows
+            .iter()
+            .map(|r| (r.values[0], r.values[1], r.values[2]))
+            .collect();
+        Self::new(&v).map_err(|e| InputError::new(path, e.to_string()).into())
+    }
+
+    /// True when f lies inside the tabulated range (no extrapolation).
+    pub fn covers(&self, frequency_hz: f64) -> bool {
+        let lf = frequency_hz.ln();
+        lf >= self.log_f[0] && lf <= self.log_f[self.log_f.len() - 1]
+    }
+
+    /// The frequency range of the table, Hz.
+    pub fn range_hz(&self) -> (f64, f64) {
+        (self.log_f[0].exp(), self.log_f[self.log_f.len() - 1].exp())
+    }
+
+    fn interp(&self, ys: &[f64], frequency_hz: f64) -> f64 {
+        let x = frequency_hz.ln();
+        let n = self.log_f.len();
+        // segment index: first i with log_f[i+1] >= x, clamped to the end segments
+        let i = match self.log_f.partition_point(|&v| v < x) {
+            0 | 1 => 0,
+            k if k >= n => n - 2,
+            k => k - 1,
+        };
+        let t = (x - self.log_f[i]) / (self.log_f[i + 1] - self.log_f[i]);
+        ys[i] + t * (ys[i + 1] - ys[i])
+    }
+}
+
+impl Viscoelastic for TabulatedMaterial {
+    fn storage_modulus_pa(&self, f: f64) -> f64 {
+        self.interp(&self.log_e, f).exp()
+    }
+    fn loss_factor(&self, f: f64) -> f64 {
+        self.interp(&self.eta, f).max(0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_interpolates_log_log() {
+        // A power law E = 1e6 (f/10)^0.2 is reproduced exactly by log-log interpolation.
+        let rows: Vec<_> = [10.0, 100.0, 1000.0]
+            .iter()
+            .map(|&f: &f64| (f, 1e6 * (f / 10.0).powf(0.2), 0.1 + 0.01 * f.ln()))
+            .collect();
+        let t = TabulatedMaterial::new(&rows).unwrap();
+        for f in [5.0, 10.0, 31.6, 100.0, 420.0, 2000.0] {
+            let e = 1e6 * (f / 10.0f64).powf(0.2);
+            assert!((t.storage_modulus_pa(f) / e - 1.0).abs() < 1e-12, "{f}");
+            assert!((t.loss_factor(f) - (0.1 + 0.01 * f.ln())).abs() < 1e-12);
+        }
+        assert!(t.covers(100.0) && !t.covers(2000.0));
+        assert!(TabulatedMaterial::new(&rows[..1]).is_err());
+        assert!(TabulatedMaterial::new(&[(10.0, 1.0, 0.1), (10.0, 2.0, 0.1)]).is_err());
+    }
+}

@@ -1,0 +1,1272 @@
+//! The `lowamp` scene kind: the equivalent-solid model of a particle-filled cavity under
+//! horizontal base excitation, swept over frequency and amplitude (thesis sections 4.2–4.4,
+//! Figure 4.8), e.g. `rigs/lowamp-horizontal.toml`.
+//!
+//! A scene names the cavity (`[cavity]`), the grains (`[grains]`), the packing (`[packing]`,
+//! defaults φ = 0.64, n = 6), the confining pressure (`[pressure]`), the particle material
+//! (`[material]`), the mode set (`[modes]`), the sweep (`[sweep]`) and, optionally, a table of
+//! reference powers to compare with (`[compare]`, e.g. the PFC rows of Table 6.1). Relative
+//! paths are relative to the scene file. `--halve-dt` has no meaning here (nothing is
+//! time-stepped); the error estimate is the mode-truncation difference and the eq 4-10
+//! iteration residual.
+
+use super::medium::{EquivalentSolid, Grain, MediumInputs, Packing, WaltonPoisson};
+use super::modal::{ceq_from_power, gamma, ModalModel, ModalOptions, ModeSet, ModulusAt, PowerForm};
+use super::pressure::{CrossSection, DepthChoice, PressureModel, STANDARD_GRAVITY_M_S2};
+use super::props::{ConstantMaterial, TabulatedMaterial, Viscoelastic};
+use crate::error::{Error, InputError, Result};
+use crate::plot::{self, Chart, Series};
+use crate::report::{num_value, Report, Stopwatch};
+use crate::rig::scene::{from_toml, RunOptions};
+use serde::Deserialize;
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+
+/// The thesis's effective modulus at 100 Hz (Figure 4.3 caption), Pa.
+pub const THESIS_EFFECTIVE_MODULUS_PA: f64 = 88.26e3;
+/// The thesis's wave speed at 100 Hz (section 4.2.1), m/s.
+pub const THESIS_WAVE_SPEED_M_S: f64 = 11.0;
+/// The thesis's wavelength at 100 Hz (section 4.2.1), m.
+pub const THESIS_WAVELENGTH_M: f64 = 0.110;
+/// The thesis's effective density (section 4.2.1), kg/m³.
+pub const THESIS_EFFECTIVE_DENSITY_KG_M3: f64 = 702.0;
+/// The low-amplitude limit the thesis keeps below (section 4.4.2).
+pub const LOW_AMPLITUDE_GAMMA: f64 = 0.3;
+
+/// `[cavity]`: plan section and fill depth.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CavitySpec {
+    /// `"box"` or `"cylinder"`.
+    pub shape: String,
+    /// Box length b, m.
+    pub length_m: Option<f64>,
+    /// Box width w, m.
+    pub width_m: Option<f64>,
+    /// Cylinder radius r, m.
+    pub radius_m: Option<f64>,
+    /// Nominal fill depth H, m.
+    pub fill_depth_m: f64,
+}
+
+/// `[grains]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GrainSpec {
+    /// Sphere diameter, m (for the wavelength/diameter check).
+    pub diameter_m: f64,
+    /// Particle material density, kg/m³.
+    pub density_kg_m3: f64,
+    /// Particle material Poisson ratio.
+    pub poisson_ratio: f64,
+}
+
+/// `[packing]` (defaults φ = 0.64, n = 6).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PackingSpec {
+    /// Packing fraction φ.
+    #[serde(default = "default_phi")]
+    pub packing_fraction: f64,
+    /// Coordination number n.
+    #[serde(default = "default_n")]
+    pub coordination_number: f64,
+}
+
+fn default_phi() -> f64 {
+    Packing::default().packing_fraction
+}
+fn default_n() -> f64 {
+    Packing::default().coordination_number
+}
+
+impl Default for PackingSpec {
+    fn default() -> Self {
+        Self {
+            packing_fraction: default_phi(),
+            coordination_number: default_n(),
+        }
+    }
+}
+
+/// `[pressure]`: the confining pressure of eq 4-1.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureSpec {
+    /// `"hydrostatic"` (eq 4-9, default) or `"janssen"` (eq 4-6).
+    #[serde(default = "default_pmodel")]
+    pub model: String,
+    /// Janssen redirection factor K_r (default 0.7).
+    #[serde(default = "default_kr")]
+    pub redirection_factor: f64,
+    /// `"mean"` over the fill depth (default) or `"bottom"`.
+    #[serde(default)]
+    pub depth: DepthChoice,
+    /// Gravity, m/s² (default 9.81).
+    #[serde(default = "default_g")]
+    pub gravity_m_s2: f64,
+    /// Give the pressure directly instead (Pa).
+    pub confining_pressure_pa: Option<f64>,
+    /// Deepest depth of the depth–pressure figure (default: 5 Janssen decay lengths), m.
+    pub plot_depth_m: Option<f64>,
+}
+
+fn default_pmodel() -> String {
+    "hydrostatic".into()
+}
+fn default_kr() -> f64 {
+    0.7
+}
+fn default_g() -> f64 {
+    STANDARD_GRAVITY_M_S2
+}
+
+impl Default for PressureSpec {
+    fn default() -> Self {
+        Self {
+            model: default_pmodel(),
+            redirection_factor: default_kr(),
+            depth: DepthChoice::Mean,
+            gravity_m_s2: default_g(),
+            confining_pressure_pa: None,
+            plot_depth_m: None,
+        }
+    }
+}
+
+/// `[material]`: the particle material's E'(f), η(f).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    /// `"constant"` (storage_modulus_pa, loss_factor) or `"table"` (a CSV with
+    /// frequency_hz, storage_modulus_pa, loss_factor).
+    pub model: String,
+    /// Constant storage modulus, Pa.
+    pub storage_modulus_pa: Option<f64>,
+    /// Constant loss factor.
+    pub loss_factor: Option<f64>,
+    /// Path of a material table CSV.
+    pub table: Option<String>,
+    /// Temperature, °C (for temperature-dependent models).
+    pub temperature_c: Option<f64>,
+}
+
+/// `[walton]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaltonSpec {
+    /// Which Poisson ratio enters eq 4-1: `"effective"` (as printed, default) or `"grain"`.
+    #[serde(default)]
+    pub poisson: WaltonPoisson,
+}
+
+/// `[modes]`: the mode set and how it is scaled.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModesSpec {
+    /// CSV with frequency_hz, effective_mass_kg (and optionally mode).
+    pub file: String,
+    /// Frequency whose properties the mode set holds (default 100 Hz).
+    #[serde(default = "default_fref")]
+    pub reference_frequency_hz: f64,
+    /// Effective modulus the modes were computed with; omitted = the model's own E_eff at the
+    /// reference frequency (eq 4-10 as a pure ratio).
+    pub reference_modulus_pa: Option<f64>,
+    /// Effective density the modes were computed with; if given and different from ρφ, the
+    /// masses scale with ρ and the frequencies with 1/√ρ.
+    pub reference_density_kg_m3: Option<f64>,
+    /// Use only the first N modes (default: all).
+    pub count: Option<usize>,
+    /// Mode count of the truncation check (default: half the modes used).
+    pub truncation_check: Option<usize>,
+    /// `"natural_frequency"` (iterated eq 4-10, default) or `"excitation"`.
+    #[serde(default)]
+    pub modulus_at: ModulusAt,
+    /// `"magnitude"` (½cω²|z|², default) or `"thesis_real_part"` (½cω²Re(z)²).
+    #[serde(default)]
+    pub power_form: PowerForm,
+}
+
+fn default_fref() -> f64 {
+    100.0
+}
+
+/// `[sweep]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// First frequency, Hz.
+    pub start_hz: f64,
+    /// Last frequency, Hz.
+    pub stop_hz: f64,
+    /// Frequency step, Hz (linear spacing); or give `points`.
+    pub step_hz: Option<f64>,
+    /// Number of frequencies (linear spacing, or log with `log_spacing = true`).
+    pub points: Option<usize>,
+    /// Log-spaced frequencies (needs `points`).
+    #[serde(default)]
+    pub log_spacing: bool,
+    /// Base displacement amplitudes X, m.
+    pub amplitudes_m: Vec<f64>,
+    /// Also run with the material frozen at the reference frequency (Figure 4.8's second
+    /// curve); default true.
+    #[serde(default = "default_true")]
+    pub constant_material_curve: bool,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// `[compare]`: reference powers to put beside the model.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompareSpec {
+    /// CSV with frequency_hz, displacement_amplitude_m, total_power_w and optionally
+    /// friction_fraction.
+    pub table: String,
+    /// Label of the reference (default "reference").
+    #[serde(default = "default_label")]
+    pub label: String,
+    /// Rows with a friction fraction above this are not "low amplitude" (default 0.05).
+    #[serde(default = "default_friction")]
+    pub max_friction_fraction: f64,
+    /// Agreement factor (default 2).
+    #[serde(default = "default_factor")]
+    pub agreement_factor: f64,
+}
+
+fn default_label() -> String {
+    "reference".into()
+}
+fn default_friction() -> f64 {
+    0.05
+}
+fn default_factor() -> f64 {
+    2.0
+}
+
+/// A whole `lowamp` scene.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LowampScene {
+    /// Always `"lowamp"`.
+    pub kind: String,
+    /// Title of the report.
+    pub title: Option<String>,
+    /// Where to write the C_eq table (overridden by `--out-dir`).
+    pub output_dir: Option<String>,
+    /// The cavity.
+    pub cavity: CavitySpec,
+    /// The grains.
+    pub grains: GrainSpec,
+    /// The packing.
+    #[serde(default)]
+    pub packing: PackingSpec,
+    /// The confining pressure.
+    #[serde(default)]
+    pub pressure: PressureSpec,
+    /// The particle material.
+    pub material: MaterialSpec,
+    /// Walton options.
+    #[serde(default)]
+    pub walton: WaltonSpec,
+    /// The mode set.
+    pub modes: ModesSpec,
+    /// The sweep.
+    pub sweep: SweepSpec,
+    /// Optional reference table.
+    pub compare: Option<CompareSpec>,
+}
+
+/// Line (1-based) of `key` inside `[section]` of a TOML text, if it can be found.
+fn line_of(text: &str, section: &str, key: &str) -> Option<usize> {
+    let mut in_sec = section.is_empty();
+    for (i, l) in text.lines().enumerate() {
+        let t = l.trim();
+        if t.starts_with('[') {
+            in_sec = t.trim_matches(|c| c == '[' || c == ']').trim() == section;
+            continue;
+        }
+        if in_sec {
+            if let Some((k, _)) = t.split_once('=') {
+                if k.trim() == key {
+                    return Some(i + 1);
+                }
+            }
+        }
+    }
+    None
+}
+
+/// A fully built study: the equivalent solid, its mode model and the sweep, ready to run.
+pub struct LowampStudy {
+    /// Source scene path.
+    pub path: PathBuf,
+    /// The parsed scene.
+    pub scene: LowampScene,
+    /// The cavity section.
+    pub section: CrossSection,
+    /// The pressure model.
+    pub pressure_model: PressureModel,
+    /// Medium inputs (pressure resolved).
+    pub inputs: MediumInputs,
+    /// The particle material.
+    pub material: Box<dyn Viscoelastic + Send + Sync>,
+    /// Human description of the material.
+    pub material_desc: String,
+    /// The mode set (after count and density scaling).
+    pub modes: ModeSet,
+    /// Modal options.
+    pub modal_options: ModalOptions,
+    /// Sweep frequencies, Hz.
+    pub frequencies_hz: Vec<f64>,
+    /// Amplitudes, m.
+    pub amplitudes_m: Vec<f64>,
+}
+
+/// One row of a reference table and the model beside it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ComparisonRow {
+    /// Frequency, Hz.
+    pub frequency_hz: f64,
+    /// Amplitude, m.
+    pub amplitude_m: f64,
+    /// Reference power, W.
+    pub reference_power_w: f64,
+    /// Reference friction fraction (NaN if the table has none).
+    pub friction_fraction: f64,
+    /// Model power, W.
+    pub model_power_w: f64,
+    /// Model power with the constant material, W.
+    pub model_constant_power_w: f64,
+    /// True when the row counts as low amplitude (friction fraction small).
+    pub low_amplitude: bool,
+}
+
+impl ComparisonRow {
+    /// Model / reference.
+    pub fn ratio(&self) -> f64 {
+        self.model_power_w / self.reference_power_w
+    }
+}
+
+/// The frequency band over which model and reference agree within a factor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AgreementBand {
+    /// Frequencies (of low-amplitude rows) where every row agrees, ascending.
+    pub agreeing_hz: Vec<f64>,
+    /// Frequencies where some row disagrees.
+    pub disagreeing_hz: Vec<f64>,
+    /// The longest run of consecutive agreeing frequencies, (first, last), if any.
+    pub band_hz: Option<(f64, f64)>,
+}
+
+/// Find the agreement band of low-amplitude comparison rows within `factor`.
+pub fn agreement_band(rows: &[ComparisonRow], factor: f64) -> AgreementBand {
+    let mut freqs: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.low_amplitude)
+        .map(|r| r.frequency_hz)
+        .collect();
+    freqs.sort_by(f64::total_cmp);
+    freqs.dedup();
+    let agrees = |f: f64| {
+        rows.iter()
+            .filter(|r| r.low_amplitude && r.frequency_hz == f)
+            .all(|r| {
+                let q = r.ratio();
+                q >= 1.0 / factor && q <= factor
+            })
+    };
+    let mut agreeing = Vec::new();
+    let mut disagreeing = Vec::new();
+    let mut best: Option<(usize, usize)> = None;
+    let mut run_start: Option<usize> = None;
+    for (i, &f) in freqs.iter().enumerate() {
+        if agrees(f) {
+            agreeing.push(f);
+            let s = *run_start.get_or_insert(i);
+            if best.map(|(a, b)| i - s > b - a).unwrap_or(true) {
+                best = Some((s, i));
+            }
+        } else {
+            disagreeing.push(f);
+            run_start = None;
+        }
+    }
+    AgreementBand {
+        agreeing_hz: agreeing,
+        disagreeing_hz: disagreeing,
+        band_hz: best.map(|(a, b)| (freqs[a], freqs[b])),
+    }
+}
+
+fn resolve(base: &Path, p: &str) -> PathBuf {
+    let pb = PathBuf::from(p);
+    if pb.is_absolute() {
+        pb
+    } else {
+        base.parent().unwrap_or(Path::new(".")).join(pb)
+    }
+}
+
+impl LowampStudy {
+    /// Read and build a scene file.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = crate::io::read_to_string(path)?;
+        Self::from_text(path, &text)
+    }
+
+    /// Build from scene text (`path` locates errors and relative files).
+    pub fn from_text(path: &Path, text: &str) -> Result<Self> {
+        let scene: LowampScene = from_toml(path, text)?;
+        let err = |sec: &str, key: &str, msg: String| -> Error {
+            let mut e = InputError::new(path, msg).field(if sec.is_empty() {
+                key.to_string()
+            } else {
+                format!("{sec}.{key}")
+            });
+            if let Some(l) = line_of(text, sec, key) {
+                e = e.at_line(l);
+            }
+            e.into()
+        };
+        let pos = |sec: &str, key: &str, v: f64| -> Result<f64> {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(err(sec, key, format!("must be a positive number, got {v}")))
+            }
+        };
+        if scene.kind != "lowamp" {
+            return Err(err("", "kind", format!("expected \"lowamp\", got \"{}\"", scene.kind)));
+        }
+        // cavity
+        let c = &scene.cavity;
+        let need = |key: &str, v: Option<f64>| -> Result<f64> {
+            match v {
+                Some(v) => pos("cavity", key, v),
+                None => Err(err(
+                    "cavity",
+                    key,
+                    format!("a {} cavity needs `{key}`", c.shape),
+                )),
+            }
+        };
+        let section = match c.shape.as_str() {
+            "box" => CrossSection::Box {
+                length_m: need("length_m", c.length_m)?,
+                width_m: need("width_m", c.width_m)?,
+            },
+            "cylinder" => CrossSection::Cylinder {
+                radius_m: need("radius_m", c.radius_m)?,
+            },
+            other => {
+                return Err(err(
+                    "cavity",
+                    "shape",
+                    format!("unknown shape '{other}' (use \"box\" or \"cylinder\")"),
+                ))
+            }
+        };
+        let fill = pos("cavity", "fill_depth_m", c.fill_depth_m)?;
+        // grains and packing
+        let g = &scene.grains;
+        pos("grains", "diameter_m", g.diameter_m)?;
+        let grain = Grain {
+            density_kg_m3: pos("grains", "density_kg_m3", g.density_kg_m3)?,
+            poisson_ratio: g.poisson_ratio,
+        };
+        if !(g.poisson_ratio > -1.0 && g.poisson_ratio < 0.5) {
+            return Err(err(
+                "grains",
+                "poisson_ratio",
+                format!("need -1 < ν < 0.5, got {}", g.poisson_ratio),
+            ));
+        }
+        let pk = &scene.packing;
+        if !(pk.packing_fraction > 0.0 && pk.packing_fraction < 1.0) {
+            return Err(err(
+                "packing",
+                "packing_fraction",
+                format!("need 0 < φ < 1, got {}", pk.packing_fraction),
+            ));
+        }
+        let packing = Packing {
+            packing_fraction: pk.packing_fraction,
+            coordination_number: pos("packing", "coordination_number", pk.coordination_number)?,
+        };
+        // pressure
+        let ps = &scene.pressure;
+        let pressure_model = match ps.model.as_str() {
+            "hydrostatic" => PressureModel::Hydrostatic,
+            "janssen" => PressureModel::Janssen {
+                redirection_factor: pos("pressure", "redirection_factor", ps.redirection_factor)?,
+            },
+            other => {
+                return Err(err(
+                    "pressure",
+                    "model",
+                    format!("unknown pressure model '{other}' (use \"hydrostatic\" or \"janssen\")"),
+                ))
+            }
+        };
+        let gravity = pos("pressure", "gravity_m_s2", ps.gravity_m_s2)?;
+        let rho_eff = grain.density_kg_m3 * packing.packing_fraction;
+        let pressure_pa = match ps.confining_pressure_pa {
+            Some(p) => pos("pressure", "confining_pressure_pa", p)?,
+            None => match ps.depth {
+                DepthChoice::Mean => {
+                    pressure_model.mean_pressure_pa(rho_eff, gravity, &section, fill)
+                }
+                DepthChoice::Bottom => pressure_model.pressure_pa(rho_eff, gravity, &section, fill),
+            },
+        };
+        if let Some(d) = ps.plot_depth_m {
+            pos("pressure", "plot_depth_m", d)?;
+        }
+        let inputs = MediumInputs {
+            grain,
+            packing,
+            pressure_pa,
+            walton_poisson: scene.walton.poisson,
+        };
+        inputs.validate()?;
+        // material
+        let m = &scene.material;
+        let (material, material_desc): (Box<dyn Viscoelastic + Send + Sync>, String) =
+            match m.model.as_str() {
+                "constant" => {
+                    let e = match m.storage_modulus_pa {
+                        Some(v) => pos("material", "storage_modulus_pa", v)?,
+                        None => {
+                            return Err(err(
+                                "material",
+                                "storage_modulus_pa",
+                                "a constant material needs `storage_modulus_pa`".into(),
+                            ))
+                        }
+                    };
+                    let eta = match m.loss_factor {
+                        Some(v) if v.is_finite() && v >= 0.0 => v,
+                        Some(v) => {
+                            return Err(err(
+                                "material",
+                                "loss_factor",
+                                format!("must be ≥ 0, got {v}"),
+                            ))
+                        }
+                        None => {
+                            return Err(err(
+                                "material",
+                                "loss_factor",
+                                "a constant material needs `loss_factor`".into(),
+                            ))
+                        }
+                    };
+                    (
+                        Box::new(ConstantMaterial {
+                            storage_modulus_pa: e,
+                            loss_factor: eta,
+                        }),
+                        format!("constant E' = {e} Pa, η = {eta}"),
+                    )
+                }
+                "table" => {
+                    let Some(t) = &m.table else {
+                        return Err(err(
+                            "material",
+                            "table",
+                            "a table material needs `table = \"file.csv\"`".into(),
+                        ));
+                    };
+                    let tp = resolve(path, t);
+                    let tab = TabulatedMaterial::from_csv(&tp)?;
+                    (Box::new(tab), format!("table {}", tp.display()))
+                }
+                other => {
+                    return Err(err(
+                        "material",
+                        "model",
+                        format!("unknown material model '{other}' (use \"constant\" or \"table\")"),
+                    ))
+                }
+            };
+        let _ = m.temperature_c;
+        // modes
+        let ms = &scene.modes;
+        let mut modes = ModeSet::from_csv(&resolve(path, &ms.file))?;
+        if let Some(n) = ms.count {
+            if n == 0 {
+                return Err(err("modes", "count", "must be at least 1".into()));
+            }
+            modes = modes.truncated(n);
+        }
+        if let Some(r) = ms.reference_density_kg_m3 {
+            let r = pos("modes", "reference_density_kg_m3", r)?;
+            modes = modes.with_density_ratio(rho_eff / r);
+        }
+        if let Some(n) = ms.truncation_check {
+            if n == 0 {
+                return Err(err("modes", "truncation_check", "must be at least 1".into()));
+            }
+        }
+        if let Some(e) = ms.reference_modulus_pa {
+            pos("modes", "reference_modulus_pa", e)?;
+        }
+        let modal_options = ModalOptions {
+            modulus_at: ms.modulus_at,
+            power_form: ms.power_form,
+            reference_frequency_hz: pos(
+                "modes",
+                "reference_frequency_hz",
+                ms.reference_frequency_hz,
+            )?,
+            reference_modulus_pa: ms.reference_modulus_pa,
+            ..Default::default()
+        };
+        // sweep
+        let s = &scene.sweep;
+        let f0 = pos("sweep", "start_hz", s.start_hz)?;
+        let f1 = pos("sweep", "stop_hz", s.stop_hz)?;
+        if f1 < f0 {
+            return Err(err("sweep", "stop_hz", format!("must be ≥ start_hz ({f0})")));
+        }
+        let frequencies_hz: Vec<f64> = match (s.step_hz, s.points) {
+            (Some(_), Some(_)) => {
+                return Err(err("sweep", "points", "give either step_hz or points, not both".into()))
+            }
+            (Some(step), None) => {
+                let step = pos("sweep", "step_hz", step)?;
+                let n = ((f1 - f0) / step + 1e-9).floor() as usize + 1;
+                if n > 1_000_000 {
+                    return Err(err("sweep", "step_hz", "more than 10⁶ frequencies".into()));
+                }
+                (0..n).map(|i| f0 + step * i as f64).collect()
+            }
+            (None, Some(n)) => {
+                if n == 0 || n > 1_000_000 {
+                    return Err(err("sweep", "points", "need 1 ≤ points ≤ 10⁶".into()));
+                }
+                if n == 1 {
+                    vec![f0]
+                } else if s.log_spacing {
+                    let (a, b) = (f0.ln(), f1.ln());
+                    (0..n)
+                        .map(|i| (a + (b - a) * i as f64 / (n - 1) as f64).exp())
+                        .collect()
+                } else {
+                    (0..n)
+                        .map(|i| f0 + (f1 - f0) * i as f64 / (n - 1) as f64)
+                        .collect()
+                }
+            }
+            (None, None) => {
+                return Err(err("sweep", "step_hz", "give step_hz or points".into()));
+            }
+        };
+        if s.amplitudes_m.is_empty() {
+            return Err(err("sweep", "amplitudes_m", "give at least one amplitude".into()));
+        }
+        for &x in &s.amplitudes_m {
+            pos("sweep", "amplitudes_m", x)?;
+        }
+        if let Some(cmp) = &scene.compare {
+            if !(cmp.agreement_factor.is_finite() && cmp.agreement_factor >= 1.0) {
+                return Err(err("compare", "agreement_factor", "must be ≥ 1".into()));
+            }
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            amplitudes_m: s.amplitudes_m.clone(),
+            scene,
+            section,
+            pressure_model,
+            inputs,
+            material,
+            material_desc,
+            modes,
+            modal_options,
+            frequencies_hz,
+        })
+    }
+
+    /// The equivalent solid of this scene with material `m`.
+    pub fn solid<M: Viscoelastic>(&self, m: M) -> EquivalentSolid<M> {
+        EquivalentSolid {
+            inputs: self.inputs,
+            material: m,
+        }
+    }
+
+    /// Read the scene's comparison table and evaluate the models beside it.
+    pub fn compare(
+        &self,
+        model: &ModalModel<EquivalentSolid<&(dyn Viscoelastic + Send + Sync)>>,
+        constant: &ModalModel<EquivalentSolid<ConstantMaterial>>,
+    ) -> Result<Option<(CompareSpec, Vec<ComparisonRow>)>> {
+        let Some(cmp) = &self.scene.compare else {
+            return Ok(None);
+        };
+        let tp = resolve(&self.path, &cmp.table);
+        let text = crate::io::read_to_string(&tp)?;
+        let rows = super::table::parse_columns(
+            &tp,
+            &text,
+            &["frequency_hz", "displacement_amplitude_m", "total_power_w"],
+        )?;
+        let has_friction = text
+            .lines()
+            .find(|l| !l.trim().is_empty())
+            .map(|h| h.split(',').any(|c| c.trim() == "friction_fraction"))
+            .unwrap_or(false);
+        let friction: Vec<f64> = if has_friction {
+            super::table::parse_columns(&tp, &text, &["friction_fraction"])?
+                .iter()
+                .map(|r| r.values[0])
+                .collect()
+        } else {
+            vec![f64::NAN; rows.len()]
+        };
+        let mut out = Vec::with_capacity(rows.len());
+        for (r, fr) in rows.iter().zip(friction) {
+            let (f, x, p) = (r.values[0], r.values[1], r.values[2]);
+            for (v, name) in [
+                (f, "frequency_hz"),
+                (x, "displacement_amplitude_m"),
+                (p, "total_power_w"),
+            ] {
+                if v <= 0.0 {
+                    return Err(InputError::new(&tp, "must be positive")
+                        .at_line(r.line)
+                        .field(name)
+                        .into());
+                }
+            }
+            out.push(ComparisonRow {
+                frequency_hz: f,
+                amplitude_m: x,
+                reference_power_w: p,
+                friction_fraction: fr,
+                model_power_w: model.power_w(f, x),
+                model_constant_power_w: constant.power_w(f, x),
+                low_amplitude: if fr.is_nan() {
+                    gamma(f, x) <= LOW_AMPLITUDE_GAMMA
+                } else {
+                    fr <= cmp.max_friction_fraction
+                },
+            });
+        }
+        Ok(Some((cmp.clone(), out)))
+    }
+
+    /// Run the study: build the models, sweep, compare, write outputs, and report.
+    pub fn run(&self, opts: &RunOptions) -> Result<Report> {
+        let clock = Stopwatch::start();
+        let fref = self.modal_options.reference_frequency_hz;
+        let mat: &(dyn Viscoelastic + Send + Sync) = self.material.as_ref();
+        let solid = self.solid(mat);
+        let medium = solid.medium_at(fref);
+        let e_grain = mat.storage_modulus_pa(fref);
+        let eta_ref = mat.loss_factor(fref);
+        if !(e_grain.is_finite() && e_grain > 0.0) {
+            return Err(Error::Invalid(format!(
+                "the material's storage modulus at {fref} Hz is {e_grain} Pa"
+            )));
+        }
+        let model = ModalModel::new(solid, self.modes.clone(), self.modal_options)?;
+        let frozen = ConstantMaterial::frozen_at(&mat, fref);
+        let constant = ModalModel::new(self.solid(frozen), self.modes.clone(), self.modal_options)?;
+        let n_check = self
+            .scene
+            .modes
+            .truncation_check
+            .unwrap_or(self.modes.len() / 2)
+            .clamp(1, self.modes.len());
+
+        // Sweep. C_eq is amplitude-independent in this model; power is evaluated per amplitude.
+        struct Row {
+            f: f64,
+            ceq: f64,
+            ceq_c: f64,
+            trunc: f64,
+        }
+        let rows: Vec<Row> = self
+            .frequencies_hz
+            .iter()
+            .map(|&f| {
+                let x = self.amplitudes_m[0];
+                let p = model.power_w(f, x);
+                let pt = model.power_truncated_w(f, x, n_check);
+                Row {
+                    f,
+                    ceq: ceq_from_power(p, f, x),
+                    ceq_c: ceq_from_power(constant.power_w(f, x), f, x),
+                    trunc: if p > 0.0 { (p - pt).abs() / p } else { 0.0 },
+                }
+            })
+            .collect();
+        let mut table = Vec::with_capacity(rows.len() * self.amplitudes_m.len());
+        let mut csv = String::from(
+            "frequency_hz,amplitude_m,gamma,low_amplitude,power_w,ceq_n_s_per_m,\
+             power_constant_material_w,ceq_constant_material_n_s_per_m,truncation_relative_error\n",
+        );
+        for r in &rows {
+            for &x in &self.amplitudes_m {
+                let p = model.power_w(r.f, x);
+                let pc = constant.power_w(r.f, x);
+                let gm = gamma(r.f, x);
+                let low = gm <= LOW_AMPLITUDE_GAMMA;
+                csv.push_str(&format!(
+                    "{:.17e},{:.17e},{:.17e},{},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}\n",
+                    r.f,
+                    x,
+                    gm,
+                    u8::from(low),
+                    p,
+                    ceq_from_power(p, r.f, x),
+                    pc,
+                    ceq_from_power(pc, r.f, x),
+                    r.trunc
+                ));
+                table.push(json!({
+                    "frequency_hz": r.f,
+                    "amplitude_m": x,
+                    "gamma": num_value(gm),
+                    "low_amplitude": low,
+                    "power_w": num_value(p),
+                    "ceq_n_s_per_m": num_value(ceq_from_power(p, r.f, x)),
+                    "power_constant_material_w": num_value(pc),
+                    "ceq_constant_material_n_s_per_m": num_value(ceq_from_power(pc, r.f, x)),
+                    "truncation_relative_error": num_value(r.trunc),
+                }));
+            }
+        }
+        let trunc_max = rows.iter().map(|r| r.trunc).fold(0.0, f64::max);
+        let comparison = self.compare(&model, &constant)?;
+
+        // Report.
+        let sc = &self.scene;
+        let mut rep = Report::new(
+            sc.title
+                .clone()
+                .unwrap_or_else(|| "low-amplitude equivalent solid (chapter 4)".into()),
+        );
+        let phi = self.inputs.packing.packing_fraction;
+        rep.text("material", "particle material", self.material_desc.clone());
+        rep.num("packing_fraction", "packing fraction φ", phi, "")
+            .note_last(format!(
+                "default 0.64; thesis ρ_eff = 702 kg/m³ ⇒ φ = {:.4}",
+                THESIS_EFFECTIVE_DENSITY_KG_M3 / self.inputs.grain.density_kg_m3
+            ));
+        rep.num(
+            "coordination_number",
+            "coordination number n",
+            self.inputs.packing.coordination_number,
+            "",
+        );
+        let pdesc = match sc.pressure.confining_pressure_pa {
+            Some(_) => "given".to_string(),
+            None => format!(
+                "{}, {} of {} m fill",
+                self.pressure_model.name(),
+                match sc.pressure.depth {
+                    DepthChoice::Mean => "mean",
+                    DepthChoice::Bottom => "bottom",
+                },
+                sc.cavity.fill_depth_m
+            ),
+        };
+        rep.num(
+            "confining_pressure_pa",
+            "confining pressure p",
+            self.inputs.pressure_pa,
+            "Pa",
+        )
+        .note_last(pdesc);
+        rep.text(
+            "walton_poisson",
+            "ν in eq 4-1",
+            self.inputs.walton_poisson.name(),
+        );
+        rep.num(
+            "grain_storage_modulus_pa",
+            &format!("grain E' at {fref} Hz"),
+            e_grain,
+            "Pa",
+        );
+        rep.num("grain_loss_factor", &format!("grain η at {fref} Hz"), eta_ref, "");
+        rep.num(
+            "effective_poisson_ratio",
+            "ν_eff (eq 4-2)",
+            medium.poisson_ratio,
+            "",
+        );
+        rep.num("bulk_modulus_pa", "K (eq 4-1)", medium.bulk_modulus_pa, "Pa");
+        rep.num(
+            "effective_modulus_pa",
+            &format!("E_eff at {fref} Hz (eq 4-3)"),
+            medium.youngs_modulus_pa,
+            "Pa",
+        )
+        .note_last("thesis 88.26 kPa");
+        rep.num(
+            "effective_density_kg_m3",
+            "ρ_eff (eq 4-4)",
+            medium.density_kg_m3,
+            "kg/m³",
+        )
+        .note_last("thesis 702");
+        rep.num(
+            "wave_speed_m_s",
+            &format!("wave speed at {fref} Hz (eq 4-5)"),
+            medium.wave_speed_m_s,
+            "m/s",
+        )
+        .note_last("thesis ≈ 11");
+        let lambda = medium.wavelength_m(fref);
+        rep.num("wavelength_m", &format!("wavelength at {fref} Hz"), lambda, "m")
+            .note_last("thesis 0.110");
+        rep.num(
+            "wavelength_over_diameter",
+            "wavelength / sphere diameter",
+            lambda / sc.grains.diameter_m,
+            "",
+        );
+        // What reproduces the thesis.
+        let e_for = self.inputs.grain_modulus_for(THESIS_EFFECTIVE_MODULUS_PA);
+        rep.num(
+            "grain_modulus_for_thesis_pa",
+            "grain E' giving 88.26 kPa (these φ, n, p)",
+            e_for,
+            "Pa",
+        );
+        let p_for = self
+            .inputs
+            .pressure_for(THESIS_EFFECTIVE_MODULUS_PA, e_grain);
+        rep.num(
+            "pressure_for_thesis_pa",
+            "pressure giving 88.26 kPa (this E')",
+            p_for,
+            "Pa",
+        );
+        let mut alt = self.inputs;
+        alt.packing.packing_fraction = if (phi - 0.64).abs() < 1e-12 { 0.60 } else { 0.64 };
+        if sc.pressure.confining_pressure_pa.is_none() {
+            let rho_alt = alt.grain.density_kg_m3 * alt.packing.packing_fraction;
+            alt.pressure_pa = match sc.pressure.depth {
+                DepthChoice::Mean => self.pressure_model.mean_pressure_pa(
+                    rho_alt,
+                    sc.pressure.gravity_m_s2,
+                    &self.section,
+                    sc.cavity.fill_depth_m,
+                ),
+                DepthChoice::Bottom => self.pressure_model.pressure_pa(
+                    rho_alt,
+                    sc.pressure.gravity_m_s2,
+                    &self.section,
+                    sc.cavity.fill_depth_m,
+                ),
+            };
+        }
+        let alt_m = alt.medium(e_grain);
+        rep.num(
+            "alternative_packing_fraction",
+            "alternative φ",
+            alt.packing.packing_fraction,
+            "",
+        );
+        rep.num(
+            "alternative_effective_modulus_pa",
+            "  E_eff at alternative φ",
+            alt_m.youngs_modulus_pa,
+            "Pa",
+        );
+        rep.num(
+            "alternative_wave_speed_m_s",
+            "  wave speed at alternative φ",
+            alt_m.wave_speed_m_s,
+            "m/s",
+        );
+        // Modal model.
+        rep.num("modes_used", "modes", self.modes.len() as f64, "");
+        let total_mass = medium.density_kg_m3 * self.section.area_m2() * sc.cavity.fill_depth_m;
+        rep.num(
+            "captured_mass_fraction",
+            "effective mass captured by the modes",
+            self.modes.total_effective_mass_kg() / total_mass,
+            "",
+        )
+        .note_last(format!("of {:.4} kg fill", total_mass));
+        rep.text(
+            "modulus_at",
+            "eq 4-10 modulus taken at",
+            match self.modal_options.modulus_at {
+                ModulusAt::NaturalFrequency => "natural frequency (iterated)",
+                ModulusAt::Excitation => "excitation frequency",
+            },
+        );
+        rep.text(
+            "power_form",
+            "eq 4-14 power",
+            match self.modal_options.power_form {
+                PowerForm::Magnitude => "½cω²|z|²",
+                PowerForm::ThesisRealPart => "½cω²Re(z)² (as printed)",
+            },
+        );
+        rep.num(
+            "iteration_residual",
+            "eq 4-10 iteration residual (max)",
+            model.iteration_residual(),
+            "",
+        );
+        rep.num(
+            "ceq_truncation_relative_error",
+            &format!("C_eq truncation error {} vs {} modes (max)", n_check, self.modes.len()),
+            trunc_max,
+            "",
+        );
+        // Short human table.
+        let step = (rows.len() / 10).max(1);
+        rep.line("  f (Hz)   C_eq (N·s/m)   C_eq const. material   truncation");
+        for r in rows.iter().step_by(step) {
+            rep.line(format!(
+                "  {:7.1}   {:12.4}   {:20.4}   {:10.2e}",
+                r.f, r.ceq, r.ceq_c, r.trunc
+            ));
+        }
+        rep.line("C_eq is amplitude-independent in this model (P ∝ X² exactly; Table 4.1 ratio = 1).");
+        rep.json("ceq_table", Value::Array(table));
+        if let Some((cmp, crow)) = &comparison {
+            let band = agreement_band(crow, cmp.agreement_factor);
+            let mut arr = Vec::new();
+            rep.line(format!(
+                "beside {} ({}):  f (Hz)  X (m)  P_ref (W)  P_model (W)  ratio  low-amplitude",
+                cmp.label, cmp.table
+            ));
+            for r in crow {
+                rep.line(format!(
+                    "  {:6.1}  {:8.1e}  {:10.3e}  {:10.3e}  {:6.3}  {}",
+                    r.frequency_hz,
+                    r.amplitude_m,
+                    r.reference_power_w,
+                    r.model_power_w,
+                    r.ratio(),
+                    if r.low_amplitude { "yes" } else { "no" }
+                ));
+                arr.push(json!({
+                    "frequency_hz": r.frequency_hz,
+                    "amplitude_m": r.amplitude_m,
+                    "reference_power_w": r.reference_power_w,
+                    "friction_fraction": num_value(r.friction_fraction),
+                    "model_power_w": num_value(r.model_power_w),
+                    "model_constant_material_power_w": num_value(r.model_constant_power_w),
+                    "model_over_reference": num_value(r.ratio()),
+                    "low_amplitude": r.low_amplitude,
+                }));
+            }
+            rep.json("comparison", Value::Array(arr));
+            let desc = match band.band_hz {
+                Some((a, b)) => format!(
+                    "model within ×{} of {} for low-amplitude rows at {:?} Hz; contiguous band {a}–{b} Hz; outside at {:?} Hz",
+                    cmp.agreement_factor, cmp.label, band.agreeing_hz, band.disagreeing_hz
+                ),
+                None => format!(
+                    "model nowhere within ×{} of {} on the low-amplitude rows",
+                    cmp.agreement_factor, cmp.label
+                ),
+            };
+            rep.text("agreement", "agreement", desc);
+            if let Some((a, b)) = band.band_hz {
+                rep.num("agreement_band_low_hz", "agreement band from", a, "Hz");
+                rep.num("agreement_band_high_hz", "agreement band to", b, "Hz");
+            }
+        }
+        // Outputs.
+        let out_dir = opts
+            .out_dir
+            .clone()
+            .or_else(|| sc.output_dir.as_ref().map(|d| resolve(&self.path, d)));
+        if let Some(d) = &out_dir {
+            let p = d.join("lowamp_ceq.csv");
+            crate::io::write_atomic(&p, csv.as_bytes())?;
+            rep.text("ceq_csv", "C_eq table written to", p.display().to_string());
+        }
+        if opts.plot_dir.is_some() {
+            self.plots(opts, &model, &constant, &rows.iter().map(|r| (r.f, r.ceq, r.ceq_c)).collect::<Vec<_>>(), comparison.as_ref().map(|c| &c.1))?;
+        }
+        rep.num("run_time_s", "run time", clock.seconds(), "s");
+        Ok(rep)
+    }
+
+    fn plots(
+        &self,
+        opts: &RunOptions,
+        model: &ModalModel<EquivalentSolid<&(dyn Viscoelastic + Send + Sync)>>,
+        _constant: &ModalModel<EquivalentSolid<ConstantMaterial>>,
+        ceq: &[(f64, f64, f64)],
+        comparison: Option<&Vec<ComparisonRow>>,
+    ) -> Result<()> {
+        let fref = self.modal_options.reference_frequency_hz;
+        // Figure 4.8: C_eq vs frequency.
+        if let Some(p) = opts.plot_path("lowamp_ceq") {
+            let mut series = vec![
+                Series::line(
+                    "modal model, frequency-dependent material",
+                    ceq.iter().map(|r| (r.0, r.1)).collect(),
+                ),
+                Series::line(
+                    format!("modal model, material frozen at {fref} Hz"),
+                    ceq.iter().map(|r| (r.0, r.2)).collect(),
+                ),
+            ];
+            if let Some(rows) = comparison {
+                let label = self
+                    .scene
+                    .compare
+                    .as_ref()
+                    .map(|c| c.label.clone())
+                    .unwrap_or_default();
+                series.push(Series::points(
+                    format!("{label} (low amplitude)"),
+                    rows.iter()
+                        .filter(|r| r.low_amplitude)
+                        .map(|r| {
+                            (
+                                r.frequency_hz,
+                                ceq_from_power(r.reference_power_w, r.frequency_hz, r.amplitude_m),
+                            )
+                        })
+                        .collect(),
+                ));
+            }
+            plot::xy(
+                &p,
+                &Chart {
+                    title: "Equivalent damping (Figure 4.8)".into(),
+                    x_label: "frequency (Hz)".into(),
+                    y_label: "C_eq (N·s/m)".into(),
+                    log_x: false,
+                    log_y: true,
+                },
+                &series,
+            )?;
+        }
+        // Figure 4.1: pressure vs depth.
+        if let Some(p) = opts.plot_path("lowamp_pressure_depth") {
+            let s = self.section.shape_factor_per_m();
+            let rho = self.inputs.grain.density_kg_m3 * self.inputs.packing.packing_fraction;
+            let g = self.scene.pressure.gravity_m_s2;
+            let dmax = self
+                .scene
+                .pressure
+                .plot_depth_m
+                .unwrap_or((5.0 / (0.7 * s)).max(2.0 * self.scene.cavity.fill_depth_m));
+            let depths: Vec<f64> = (0..=200).map(|i| dmax * i as f64 / 200.0).collect();
+            let mut series = vec![Series::line(
+                "hydrostatic (eq 4-9)",
+                depths
+                    .iter()
+                    .map(|&h| (h * 1e3, PressureModel::Hydrostatic.pressure_pa(rho, g, &self.section, h)))
+                    .collect(),
+            )];
+            let mut krs = vec![0.3, 0.5, 0.7, 0.9];
+            if let PressureModel::Janssen { redirection_factor } = self.pressure_model {
+                if !krs.iter().any(|k| (k - redirection_factor).abs() < 1e-9) {
+                    krs.push(redirection_factor);
+                }
+            }
+            for kr in krs {
+                let m = PressureModel::Janssen {
+                    redirection_factor: kr,
+                };
+                series.push(Series::line(
+                    format!("Janssen K_r = {kr} (eq 4-6)"),
+                    depths
+                        .iter()
+                        .map(|&h| (h * 1e3, m.pressure_pa(rho, g, &self.section, h)))
+                        .collect(),
+                ));
+            }
+            plot::xy(
+                &p,
+                &Chart {
+                    title: format!("Confining pressure vs depth (Figure 4.1), S = {s:.2} 1/m"),
+                    x_label: "depth (mm)".into(),
+                    y_label: "pressure (Pa)".into(),
+                    log_x: false,
+                    log_y: false,
+                },
+                &series,
+            )?;
+        }
+        // Figure 4.2: natural-frequency ratio vs frequency.
+        if let Some(p) = opts.plot_path("lowamp_frequency_ratio") {
+            let e_ref = model.reference_modulus_pa();
+            let pts: Vec<(f64, f64)> = ceq
+                .iter()
+                .map(|r| (r.0, (model.solid().storage_modulus_pa(r.0) / e_ref).sqrt()))
+                .collect();
+            plot::xy(
+                &p,
+                &Chart {
+                    title: format!("f_n / f_n({fref} Hz) = √(E_eff(f)/E_eff({fref} Hz)) (Figure 4.2)"),
+                    x_label: "frequency (Hz)".into(),
+                    y_label: "natural-frequency ratio".into(),
+                    log_x: false,
+                    log_y: false,
+                },
+                &[Series::line("eq 4-10", pts)],
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Run a `lowamp` scene from its file and text (the `run_file` dispatch arm).
+pub fn run(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
+    LowampStudy::from_text(path, text)?.run(opts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(f: f64, model: f64, reference: f64) -> ComparisonRow {
+        ComparisonRow {
+            frequency_hz: f,
+            amplitude_m: 1e-6,
+            reference_power_w: reference,
+            friction_fraction: 0.0,
+            model_power_w: model,
+            model_constant_power_w: model,
+            low_amplitude: true,
+        }
+    }
+
+    #[test]
+    fn agreement_band_picks_longest_run() {
+        let rows = vec![
+            row(100.0, 5.0, 1.0), // ×5: disagrees
+            row(150.0, 1.5, 1.0),
+            row(200.0, 0.6, 1.0),
+            row(200.0, 0.7, 1.0),
+            row(300.0, 1.9, 1.0),
+            row(400.0, 0.3, 1.0), // disagrees
+            row(500.0, 1.0, 1.0),
+        ];
+        let b = agreement_band(&rows, 2.0);
+        assert_eq!(b.band_hz, Some((150.0, 300.0)));
+        assert_eq!(b.disagreeing_hz, vec![100.0, 400.0]);
+        assert_eq!(b.agreeing_hz, vec![150.0, 200.0, 300.0, 500.0]);
+    }
+
+    #[test]
+    fn line_lookup() {
+        let t = "kind = \"lowamp\"\n[cavity]\nshape = \"box\"\n[sweep]\nstart_hz = 5\n";
+        assert_eq!(line_of(t, "sweep", "start_hz"), Some(5));
+        assert_eq!(line_of(t, "cavity", "start_hz"), None);
+        assert_eq!(line_of(t, "", "kind"), Some(1));
+    }
+}
