@@ -234,6 +234,7 @@ impl<M: Viscoelastic> Viscoelastic for EquivalentSolid<M> {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision)] // reference values pasted with full precision
 mod tests {
     use super::*;
 

@@ -31,6 +31,10 @@ pub mod scene;
 mod table;
 
 pub use medium::{EffectiveMedium, EquivalentSolid, Grain, MediumInputs, Packing, WaltonPoisson};
-pub use modal::{ceq_from_power, gamma, ModalModel, ModalOptions, Mode, ModeSet, ModulusAt, PowerForm};
+pub use modal::{
+    ceq_from_power, gamma, ModalModel, ModalOptions, Mode, ModeSet, ModulusAt, PowerForm,
+};
 pub use pressure::{CrossSection, DepthChoice, PressureModel};
-pub use props::{ConstantMaterial, FnMaterial, TabulatedMaterial, Viscoelastic};
+pub use props::{
+    ConstantMaterial, FnMaterial, MaterialAtTemperature, OmegaLaw, TabulatedMaterial, Viscoelastic,
+};

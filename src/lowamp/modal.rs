@@ -49,9 +49,11 @@ impl ModeSet {
             return Err(Error::Invalid("a mode set needs at least one mode".into()));
         }
         for m in &modes {
-            if !(m.frequency_hz.is_finite() && m.frequency_hz > 0.0)
-                || !(m.effective_mass_kg.is_finite() && m.effective_mass_kg >= 0.0)
-            {
+            let ok = m.frequency_hz.is_finite()
+                && m.frequency_hz > 0.0
+                && m.effective_mass_kg.is_finite()
+                && m.effective_mass_kg >= 0.0;
+            if !ok {
                 return Err(Error::Invalid(format!(
                     "mode {}: frequency must be > 0 and effective mass ≥ 0",
                     m.number
@@ -64,8 +66,7 @@ impl ModeSet {
     /// Read a CSV with columns `frequency_hz, effective_mass_kg` and optionally `mode`
     /// (header row). Errors name the file, line and column.
     pub fn from_csv(path: &Path) -> Result<Self> {
-        let rows =
-            super::table::read_columns(path, &["frequency_hz", "effective_mass_kg"])?;
+        let rows = super::table::read_columns(path, &["frequency_hz", "effective_mass_kg"])?;
         let text = crate::io::read_to_string(path)?;
         let has_mode = text
             .lines()
@@ -80,10 +81,12 @@ impl ModeSet {
                     if v >= 1.0 && v.fract() == 0.0 {
                         Ok(v as usize)
                     } else {
-                        Err(InputError::new(path, "mode number must be a whole number ≥ 1")
-                            .at_line(r.line)
-                            .field("mode")
-                            .into())
+                        Err(
+                            InputError::new(path, "mode number must be a whole number ≥ 1")
+                                .at_line(r.line)
+                                .field("mode")
+                                .into(),
+                        )
                     }
                 })
                 .collect::<Result<Vec<_>>>()?
@@ -576,7 +579,10 @@ mod tests {
     #[test]
     fn ceq_and_gamma() {
         // eq 4-15: P = 2(πXf)² C; Γ = Xω²/g.
-        assert!((ceq_from_power(2.0 * (PI * 1e-6 * 100.0).powi(2) * 50.0, 100.0, 1e-6) - 50.0).abs() < 1e-9);
+        assert!(
+            (ceq_from_power(2.0 * (PI * 1e-6 * 100.0).powi(2) * 50.0, 100.0, 1e-6) - 50.0).abs()
+                < 1e-9
+        );
         assert!((gamma(100.0, 1e-5) - 1e-5 * (200.0 * PI).powi(2) / 9.81).abs() < 1e-12);
     }
 }

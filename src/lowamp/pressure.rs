@@ -200,7 +200,10 @@ mod tests {
         let mean = m.mean_pressure_pa(702.0, 9.81, &sec, 0.035);
         let bottom = m.pressure_pa(702.0, 9.81, &sec, 0.035);
         assert!((mean / 9.767604417435318e+01 - 1.0).abs() < 1e-12, "{mean}");
-        assert!((bottom / 1.7595717758734986e+02 - 1.0).abs() < 1e-12, "{bottom}");
+        assert!(
+            (bottom / 1.7595717758734986e+02 - 1.0).abs() < 1e-12,
+            "{bottom}"
+        );
         // Janssen is below hydrostatic at every depth and tends to it for a shallow fill.
         let h = PressureModel::Hydrostatic;
         assert!(mean < h.mean_pressure_pa(702.0, 9.81, &sec, 0.035));

@@ -92,7 +92,7 @@ impl TabulatedMaterial {
             ));
         }
         for (i, w) in rows.windows(2).enumerate() {
-            if !(w[1].0 > w[0].0) {
+            if w[1].0 <= w[0].0 || w[1].0.is_nan() {
                 return Err(Error::Invalid(format!(
                     "material table frequencies must increase strictly (row {})",
                     i + 2
@@ -100,9 +100,13 @@ impl TabulatedMaterial {
             }
         }
         for (i, r) in rows.iter().enumerate() {
-            if !(r.0 > 0.0 && r.0.is_finite() && r.1 > 0.0 && r.1.is_finite())
-                || !(r.2 >= 0.0 && r.2.is_finite())
-            {
+            let ok = r.0 > 0.0
+                && r.0.is_finite()
+                && r.1 > 0.0
+                && r.1.is_finite()
+                && r.2 >= 0.0
+                && r.2.is_finite();
+            if !ok {
                 return Err(Error::Invalid(format!(
                     "material table row {}: need f > 0, E' > 0, η ≥ 0 (finite)",
                     i + 1
@@ -161,6 +165,70 @@ impl Viscoelastic for TabulatedMaterial {
     }
     fn loss_factor(&self, f: f64) -> f64 {
         self.interp(&self.eta, f).max(0.0)
+    }
+}
+
+/// Any [`crate::material::models::Viscoelastic`] law of ω (rad/s) seen as a law of f (Hz).
+pub struct OmegaLaw<T>(pub T);
+
+impl<T: crate::material::models::Viscoelastic> Viscoelastic for OmegaLaw<T> {
+    fn storage_modulus_pa(&self, f: f64) -> f64 {
+        self.0.storage_loss(2.0 * std::f64::consts::PI * f).0
+    }
+    fn loss_factor(&self, f: f64) -> f64 {
+        let (s, l) = self.0.storage_loss(2.0 * std::f64::consts::PI * f);
+        l / s
+    }
+}
+
+/// A [`crate::material::model::MaterialModel`] (Prony series + WLF shift) at one temperature:
+/// E'(f) and η(f) of the nomogram (section 3.3.2) along one isotherm.
+#[derive(Debug, Clone)]
+pub struct MaterialAtTemperature {
+    model: crate::material::model::MaterialModel,
+    t_k: f64,
+}
+
+impl MaterialAtTemperature {
+    /// The model at `temperature_c` (°C, converted at once); errors if the shift law is not
+    /// defined there.
+    pub fn new(model: crate::material::model::MaterialModel, temperature_c: f64) -> Result<Self> {
+        let t_k = crate::material::tts::celsius_to_kelvin(temperature_c);
+        model.at_temperature(t_k)?;
+        Ok(Self { model, t_k })
+    }
+
+    /// The underlying model.
+    pub fn model(&self) -> &crate::material::model::MaterialModel {
+        &self.model
+    }
+
+    /// Temperature, K.
+    pub fn temperature_k(&self) -> f64 {
+        self.t_k
+    }
+
+    /// True if the model flags frequency f as outside its fitted range.
+    pub fn extrapolated(&self, f: f64) -> bool {
+        self.model
+            .query(self.t_k, f)
+            .map(|p| p.extrapolated)
+            .unwrap_or(true)
+    }
+}
+
+impl Viscoelastic for MaterialAtTemperature {
+    fn storage_modulus_pa(&self, f: f64) -> f64 {
+        self.model
+            .query(self.t_k, f)
+            .map(|p| p.storage_modulus_pa)
+            .unwrap_or(f64::NAN)
+    }
+    fn loss_factor(&self, f: f64) -> f64 {
+        self.model
+            .query(self.t_k, f)
+            .map(|p| p.loss_factor)
+            .unwrap_or(f64::NAN)
     }
 }
 

@@ -11,9 +11,11 @@
 //! iteration residual.
 
 use super::medium::{EquivalentSolid, Grain, MediumInputs, Packing, WaltonPoisson};
-use super::modal::{ceq_from_power, gamma, ModalModel, ModalOptions, ModeSet, ModulusAt, PowerForm};
+use super::modal::{
+    ceq_from_power, gamma, ModalModel, ModalOptions, Mode, ModeSet, ModulusAt, PowerForm,
+};
 use super::pressure::{CrossSection, DepthChoice, PressureModel, STANDARD_GRAVITY_M_S2};
-use super::props::{ConstantMaterial, TabulatedMaterial, Viscoelastic};
+use super::props::{ConstantMaterial, MaterialAtTemperature, TabulatedMaterial, Viscoelastic};
 use crate::error::{Error, InputError, Result};
 use crate::plot::{self, Chart, Series};
 use crate::report::{num_value, Report, Stopwatch};
@@ -138,8 +140,10 @@ impl Default for PressureSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
-    /// `"constant"` (storage_modulus_pa, loss_factor) or `"table"` (a CSV with
-    /// frequency_hz, storage_modulus_pa, loss_factor).
+    /// `"constant"` (storage_modulus_pa, loss_factor), `"table"` (a CSV with
+    /// frequency_hz, storage_modulus_pa, loss_factor), `"prony"` (a relative Prony table such
+    /// as Table 3.1 with e0_pa and reference_temperature_c, WLF-shifted to temperature_c) or
+    /// `"material_file"` (a model saved by `grainrig material`, at temperature_c).
     pub model: String,
     /// Constant storage modulus, Pa.
     pub storage_modulus_pa: Option<f64>,
@@ -149,6 +153,14 @@ pub struct MaterialSpec {
     pub table: Option<String>,
     /// Temperature, °C (for temperature-dependent models).
     pub temperature_c: Option<f64>,
+    /// Relative Prony table (columns n, g, tau_s) for `model = "prony"`.
+    pub prony: Option<String>,
+    /// Instantaneous modulus E_0 of the Prony series, Pa.
+    pub e0_pa: Option<f64>,
+    /// Temperature at which the Prony series holds, °C.
+    pub reference_temperature_c: Option<f64>,
+    /// Saved material model for `model = "material_file"`.
+    pub file: Option<String>,
 }
 
 /// `[walton]`.
@@ -315,6 +327,8 @@ pub struct LowampStudy {
     pub material: Box<dyn Viscoelastic + Send + Sync>,
     /// Human description of the material.
     pub material_desc: String,
+    /// The temperature-dependent model behind the material and its temperature (°C), if any.
+    pub temperature_model: Option<(crate::material::model::MaterialModel, f64)>,
     /// The mode set (after count and density scaling).
     pub modes: ModeSet,
     /// Modal options.
@@ -358,7 +372,9 @@ pub struct AgreementBand {
     pub agreeing_hz: Vec<f64>,
     /// Frequencies where some row disagrees.
     pub disagreeing_hz: Vec<f64>,
-    /// The longest run of consecutive agreeing frequencies, (first, last), if any.
+    /// Every run of consecutive agreeing frequencies, (first, last), ascending.
+    pub runs_hz: Vec<(f64, f64)>,
+    /// The widest (in Hz) run of consecutive agreeing frequencies, if any.
     pub band_hz: Option<(f64, f64)>,
 }
 
@@ -381,24 +397,33 @@ pub fn agreement_band(rows: &[ComparisonRow], factor: f64) -> AgreementBand {
     };
     let mut agreeing = Vec::new();
     let mut disagreeing = Vec::new();
-    let mut best: Option<(usize, usize)> = None;
-    let mut run_start: Option<usize> = None;
-    for (i, &f) in freqs.iter().enumerate() {
+    let mut runs: Vec<(f64, f64)> = Vec::new();
+    let mut open = false;
+    for &f in &freqs {
         if agrees(f) {
             agreeing.push(f);
-            let s = *run_start.get_or_insert(i);
-            if best.map(|(a, b)| i - s > b - a).unwrap_or(true) {
-                best = Some((s, i));
+            match (open, runs.last_mut()) {
+                (true, Some(r)) => r.1 = f,
+                _ => runs.push((f, f)),
             }
+            open = true;
         } else {
             disagreeing.push(f);
-            run_start = None;
+            open = false;
         }
     }
+    let band_hz = runs
+        .iter()
+        .copied()
+        .fold(None, |best: Option<(f64, f64)>, r| match best {
+            Some(b) if b.1 - b.0 >= r.1 - r.0 => Some(b),
+            _ => Some(r),
+        });
     AgreementBand {
         agreeing_hz: agreeing,
         disagreeing_hz: disagreeing,
-        band_hz: best.map(|(a, b)| (freqs[a], freqs[b])),
+        runs_hz: runs,
+        band_hz,
     }
 }
 
@@ -440,7 +465,11 @@ impl LowampStudy {
             }
         };
         if scene.kind != "lowamp" {
-            return Err(err("", "kind", format!("expected \"lowamp\", got \"{}\"", scene.kind)));
+            return Err(err(
+                "",
+                "kind",
+                format!("expected \"lowamp\", got \"{}\"", scene.kind),
+            ));
         }
         // cavity
         let c = &scene.cavity;
@@ -508,7 +537,9 @@ impl LowampStudy {
                 return Err(err(
                     "pressure",
                     "model",
-                    format!("unknown pressure model '{other}' (use \"hydrostatic\" or \"janssen\")"),
+                    format!(
+                        "unknown pressure model '{other}' (use \"hydrostatic\" or \"janssen\")"
+                    ),
                 ))
             }
         };
@@ -535,6 +566,7 @@ impl LowampStudy {
         inputs.validate()?;
         // material
         let m = &scene.material;
+        let mut temperature_model = None;
         let (material, material_desc): (Box<dyn Viscoelastic + Send + Sync>, String) =
             match m.model.as_str() {
                 "constant" => {
@@ -585,15 +617,76 @@ impl LowampStudy {
                     let tab = TabulatedMaterial::from_csv(&tp)?;
                     (Box::new(tab), format!("table {}", tp.display()))
                 }
+                "prony" | "material_file" => {
+                    let t_c = m.temperature_c.ok_or_else(|| {
+                        err(
+                            "material",
+                            "temperature_c",
+                            format!("a {} material needs `temperature_c`", m.model),
+                        )
+                    })?;
+                    let model = if m.model == "prony" {
+                        let Some(pr) = &m.prony else {
+                            return Err(err(
+                                "material",
+                                "prony",
+                                "a prony material needs `prony = \"table.csv\"`".into(),
+                            ));
+                        };
+                        let e0 = match m.e0_pa {
+                            Some(v) => pos("material", "e0_pa", v)?,
+                            None => {
+                                return Err(err(
+                                    "material",
+                                    "e0_pa",
+                                    "a prony material needs `e0_pa`".into(),
+                                ))
+                            }
+                        };
+                        let tref = m.reference_temperature_c.ok_or_else(|| {
+                            err(
+                                "material",
+                                "reference_temperature_c",
+                                "a prony material needs `reference_temperature_c`".into(),
+                            )
+                        })?;
+                        crate::material::model::MaterialModel::from_thesis_series(
+                            &resolve(path, pr),
+                            e0,
+                            tref,
+                        )?
+                    } else {
+                        let Some(f) = &m.file else {
+                            return Err(err(
+                                "material",
+                                "file",
+                                "a material_file material needs `file = \"model.toml\"`".into(),
+                            ));
+                        };
+                        crate::material::model::MaterialModel::load(&resolve(path, f))?
+                    };
+                    let desc = match (&m.prony, &m.file) {
+                        (Some(pr), _) if m.model == "prony" => format!(
+                            "Prony {pr} (E_0 = {:.4e} Pa at {} °C), WLF-shifted to {t_c} °C",
+                            model.prony.e0(),
+                            model.reference_temperature_c
+                        ),
+                        (_, Some(f)) => format!("material model {f} at {t_c} °C"),
+                        _ => format!("material model at {t_c} °C"),
+                    };
+                    temperature_model = Some((model.clone(), t_c));
+                    let at = MaterialAtTemperature::new(model, t_c)
+                        .map_err(|e| err("material", "temperature_c", e.to_string()))?;
+                    (Box::new(at), desc)
+                }
                 other => {
                     return Err(err(
                         "material",
                         "model",
-                        format!("unknown material model '{other}' (use \"constant\" or \"table\")"),
+                        format!("unknown material model '{other}' (use \"constant\", \"table\", \"prony\" or \"material_file\")"),
                     ))
                 }
             };
-        let _ = m.temperature_c;
         // modes
         let ms = &scene.modes;
         let mut modes = ModeSet::from_csv(&resolve(path, &ms.file))?;
@@ -609,7 +702,11 @@ impl LowampStudy {
         }
         if let Some(n) = ms.truncation_check {
             if n == 0 {
-                return Err(err("modes", "truncation_check", "must be at least 1".into()));
+                return Err(err(
+                    "modes",
+                    "truncation_check",
+                    "must be at least 1".into(),
+                ));
             }
         }
         if let Some(e) = ms.reference_modulus_pa {
@@ -631,11 +728,19 @@ impl LowampStudy {
         let f0 = pos("sweep", "start_hz", s.start_hz)?;
         let f1 = pos("sweep", "stop_hz", s.stop_hz)?;
         if f1 < f0 {
-            return Err(err("sweep", "stop_hz", format!("must be ≥ start_hz ({f0})")));
+            return Err(err(
+                "sweep",
+                "stop_hz",
+                format!("must be ≥ start_hz ({f0})"),
+            ));
         }
         let frequencies_hz: Vec<f64> = match (s.step_hz, s.points) {
             (Some(_), Some(_)) => {
-                return Err(err("sweep", "points", "give either step_hz or points, not both".into()))
+                return Err(err(
+                    "sweep",
+                    "points",
+                    "give either step_hz or points, not both".into(),
+                ))
             }
             (Some(step), None) => {
                 let step = pos("sweep", "step_hz", step)?;
@@ -667,7 +772,11 @@ impl LowampStudy {
             }
         };
         if s.amplitudes_m.is_empty() {
-            return Err(err("sweep", "amplitudes_m", "give at least one amplitude".into()));
+            return Err(err(
+                "sweep",
+                "amplitudes_m",
+                "give at least one amplitude".into(),
+            ));
         }
         for &x in &s.amplitudes_m {
             pos("sweep", "amplitudes_m", x)?;
@@ -686,6 +795,7 @@ impl LowampStudy {
             inputs,
             material,
             material_desc,
+            temperature_model,
             modes,
             modal_options,
             frequencies_hz,
@@ -785,12 +895,31 @@ impl LowampStudy {
             .unwrap_or(self.modes.len() / 2)
             .clamp(1, self.modes.len());
 
+        // Residual-mass check: the fill mass the mode set does not capture, put in as one more
+        // mode at the highest natural frequency of the set (a rough bound on what the missing
+        // higher modes could add).
+        let total_mass =
+            medium.density_kg_m3 * self.section.area_m2() * self.scene.cavity.fill_depth_m;
+        let missing = total_mass - self.modes.total_effective_mass_kg();
+        let residual = if missing > 0.0 {
+            let mut ms = self.modes.clone();
+            let top = ms.modes.iter().map(|m| m.frequency_hz).fold(0.0, f64::max);
+            ms.modes.push(Mode {
+                number: ms.len() + 1,
+                frequency_hz: top,
+                effective_mass_kg: missing,
+            });
+            Some(ModalModel::new(self.solid(mat), ms, self.modal_options)?)
+        } else {
+            None
+        };
         // Sweep. C_eq is amplitude-independent in this model; power is evaluated per amplitude.
         struct Row {
             f: f64,
             ceq: f64,
             ceq_c: f64,
             trunc: f64,
+            resid: f64,
         }
         let rows: Vec<Row> = self
             .frequencies_hz
@@ -799,18 +928,22 @@ impl LowampStudy {
                 let x = self.amplitudes_m[0];
                 let p = model.power_w(f, x);
                 let pt = model.power_truncated_w(f, x, n_check);
+                let pr = residual.as_ref().map(|m| m.power_w(f, x)).unwrap_or(p);
+                let rel = |a: f64| if p > 0.0 { (a - p).abs() / p } else { 0.0 };
                 Row {
                     f,
                     ceq: ceq_from_power(p, f, x),
                     ceq_c: ceq_from_power(constant.power_w(f, x), f, x),
-                    trunc: if p > 0.0 { (p - pt).abs() / p } else { 0.0 },
+                    trunc: rel(pt),
+                    resid: rel(pr),
                 }
             })
             .collect();
         let mut table = Vec::with_capacity(rows.len() * self.amplitudes_m.len());
         let mut csv = String::from(
             "frequency_hz,amplitude_m,gamma,low_amplitude,power_w,ceq_n_s_per_m,\
-             power_constant_material_w,ceq_constant_material_n_s_per_m,truncation_relative_error\n",
+             power_constant_material_w,ceq_constant_material_n_s_per_m,truncation_relative_error,\
+             residual_mass_relative_error\n",
         );
         for r in &rows {
             for &x in &self.amplitudes_m {
@@ -819,7 +952,7 @@ impl LowampStudy {
                 let gm = gamma(r.f, x);
                 let low = gm <= LOW_AMPLITUDE_GAMMA;
                 csv.push_str(&format!(
-                    "{:.17e},{:.17e},{:.17e},{},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}\n",
+                    "{:.17e},{:.17e},{:.17e},{},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}\n",
                     r.f,
                     x,
                     gm,
@@ -828,7 +961,8 @@ impl LowampStudy {
                     ceq_from_power(p, r.f, x),
                     pc,
                     ceq_from_power(pc, r.f, x),
-                    r.trunc
+                    r.trunc,
+                    r.resid
                 ));
                 table.push(json!({
                     "frequency_hz": r.f,
@@ -840,10 +974,12 @@ impl LowampStudy {
                     "power_constant_material_w": num_value(pc),
                     "ceq_constant_material_n_s_per_m": num_value(ceq_from_power(pc, r.f, x)),
                     "truncation_relative_error": num_value(r.trunc),
+                    "residual_mass_relative_error": num_value(r.resid),
                 }));
             }
         }
         let trunc_max = rows.iter().map(|r| r.trunc).fold(0.0, f64::max);
+        let resid_max = rows.iter().map(|r| r.resid).fold(0.0, f64::max);
         let comparison = self.compare(&model, &constant)?;
 
         // Report.
@@ -896,14 +1032,24 @@ impl LowampStudy {
             e_grain,
             "Pa",
         );
-        rep.num("grain_loss_factor", &format!("grain η at {fref} Hz"), eta_ref, "");
+        rep.num(
+            "grain_loss_factor",
+            &format!("grain η at {fref} Hz"),
+            eta_ref,
+            "",
+        );
         rep.num(
             "effective_poisson_ratio",
             "ν_eff (eq 4-2)",
             medium.poisson_ratio,
             "",
         );
-        rep.num("bulk_modulus_pa", "K (eq 4-1)", medium.bulk_modulus_pa, "Pa");
+        rep.num(
+            "bulk_modulus_pa",
+            "K (eq 4-1)",
+            medium.bulk_modulus_pa,
+            "Pa",
+        );
         rep.num(
             "effective_modulus_pa",
             &format!("E_eff at {fref} Hz (eq 4-3)"),
@@ -926,8 +1072,13 @@ impl LowampStudy {
         )
         .note_last("thesis ≈ 11");
         let lambda = medium.wavelength_m(fref);
-        rep.num("wavelength_m", &format!("wavelength at {fref} Hz"), lambda, "m")
-            .note_last("thesis 0.110");
+        rep.num(
+            "wavelength_m",
+            &format!("wavelength at {fref} Hz"),
+            lambda,
+            "m",
+        )
+        .note_last("thesis 0.110");
         rep.num(
             "wavelength_over_diameter",
             "wavelength / sphere diameter",
@@ -951,8 +1102,22 @@ impl LowampStudy {
             p_for,
             "Pa",
         );
+        if let Some((mm, tc)) = &self.temperature_model {
+            if let Some(t) = temperature_for_modulus(mm, *tc, fref, e_for) {
+                rep.num(
+                    "temperature_for_thesis_c",
+                    "temperature giving that E' at the reference frequency",
+                    t,
+                    "°C",
+                );
+            }
+        }
         let mut alt = self.inputs;
-        alt.packing.packing_fraction = if (phi - 0.64).abs() < 1e-12 { 0.60 } else { 0.64 };
+        alt.packing.packing_fraction = if (phi - 0.64).abs() < 1e-12 {
+            0.60
+        } else {
+            0.64
+        };
         if sc.pressure.confining_pressure_pa.is_none() {
             let rho_alt = alt.grain.density_kg_m3 * alt.packing.packing_fraction;
             alt.pressure_pa = match sc.pressure.depth {
@@ -991,7 +1156,6 @@ impl LowampStudy {
         );
         // Modal model.
         rep.num("modes_used", "modes", self.modes.len() as f64, "");
-        let total_mass = medium.density_kg_m3 * self.section.area_m2() * sc.cavity.fill_depth_m;
         rep.num(
             "captured_mass_fraction",
             "effective mass captured by the modes",
@@ -1023,20 +1187,32 @@ impl LowampStudy {
         );
         rep.num(
             "ceq_truncation_relative_error",
-            &format!("C_eq truncation error {} vs {} modes (max)", n_check, self.modes.len()),
+            &format!(
+                "C_eq truncation error {} vs {} modes (max)",
+                n_check,
+                self.modes.len()
+            ),
             trunc_max,
+            "",
+        );
+        rep.num(
+            "ceq_residual_mass_relative_error",
+            "C_eq change if the uncaptured mass were one more mode (max)",
+            resid_max,
             "",
         );
         // Short human table.
         let step = (rows.len() / 10).max(1);
-        rep.line("  f (Hz)   C_eq (N·s/m)   C_eq const. material   truncation");
+        rep.line("  f (Hz)   C_eq (N·s/m)   C_eq const. material   truncation   residual mass");
         for r in rows.iter().step_by(step) {
             rep.line(format!(
-                "  {:7.1}   {:12.4}   {:20.4}   {:10.2e}",
-                r.f, r.ceq, r.ceq_c, r.trunc
+                "  {:7.1}   {:12.4}   {:20.4}   {:10.2e}   {:13.2e}",
+                r.f, r.ceq, r.ceq_c, r.trunc, r.resid
             ));
         }
-        rep.line("C_eq is amplitude-independent in this model (P ∝ X² exactly; Table 4.1 ratio = 1).");
+        rep.line(
+            "C_eq is amplitude-independent in this model (P ∝ X² exactly; Table 4.1 ratio = 1).",
+        );
         rep.json("ceq_table", Value::Array(table));
         if let Some((cmp, crow)) = &comparison {
             let band = agreement_band(crow, cmp.agreement_factor);
@@ -1067,17 +1243,37 @@ impl LowampStudy {
                 }));
             }
             rep.json("comparison", Value::Array(arr));
-            let desc = match band.band_hz {
-                Some((a, b)) => format!(
-                    "model within ×{} of {} for low-amplitude rows at {:?} Hz; contiguous band {a}–{b} Hz; outside at {:?} Hz",
-                    cmp.agreement_factor, cmp.label, band.agreeing_hz, band.disagreeing_hz
-                ),
-                None => format!(
+            let runs: Vec<String> = band
+                .runs_hz
+                .iter()
+                .map(|&(a, b)| {
+                    if a == b {
+                        format!("{a} Hz")
+                    } else {
+                        format!("{a}–{b} Hz")
+                    }
+                })
+                .collect();
+            let desc = if runs.is_empty() {
+                format!(
                     "model nowhere within ×{} of {} on the low-amplitude rows",
                     cmp.agreement_factor, cmp.label
-                ),
+                )
+            } else {
+                format!(
+                    "model within ×{} of {} on the low-amplitude rows at {}; not at {:?} Hz",
+                    cmp.agreement_factor,
+                    cmp.label,
+                    runs.join(", "),
+                    band.disagreeing_hz
+                )
             };
-            rep.text("agreement", "agreement", desc);
+            rep.line(desc.clone());
+            rep.json("agreement", Value::String(desc));
+            rep.json(
+                "agreement_runs_hz",
+                json!(band.runs_hz.iter().map(|r| [r.0, r.1]).collect::<Vec<_>>()),
+            );
             if let Some((a, b)) = band.band_hz {
                 rep.num("agreement_band_low_hz", "agreement band from", a, "Hz");
                 rep.num("agreement_band_high_hz", "agreement band to", b, "Hz");
@@ -1094,7 +1290,16 @@ impl LowampStudy {
             rep.text("ceq_csv", "C_eq table written to", p.display().to_string());
         }
         if opts.plot_dir.is_some() {
-            self.plots(opts, &model, &constant, &rows.iter().map(|r| (r.f, r.ceq, r.ceq_c)).collect::<Vec<_>>(), comparison.as_ref().map(|c| &c.1))?;
+            self.plots(
+                opts,
+                &model,
+                &constant,
+                &rows
+                    .iter()
+                    .map(|r| (r.f, r.ceq, r.ceq_c))
+                    .collect::<Vec<_>>(),
+                comparison.as_ref().map(|c| &c.1),
+            )?;
         }
         rep.num("run_time_s", "run time", clock.seconds(), "s");
         Ok(rep)
@@ -1168,7 +1373,12 @@ impl LowampStudy {
                 "hydrostatic (eq 4-9)",
                 depths
                     .iter()
-                    .map(|&h| (h * 1e3, PressureModel::Hydrostatic.pressure_pa(rho, g, &self.section, h)))
+                    .map(|&h| {
+                        (
+                            h * 1e3,
+                            PressureModel::Hydrostatic.pressure_pa(rho, g, &self.section, h),
+                        )
+                    })
                     .collect(),
             )];
             let mut krs = vec![0.3, 0.5, 0.7, 0.9];
@@ -1211,7 +1421,9 @@ impl LowampStudy {
             plot::xy(
                 &p,
                 &Chart {
-                    title: format!("f_n / f_n({fref} Hz) = √(E_eff(f)/E_eff({fref} Hz)) (Figure 4.2)"),
+                    title: format!(
+                        "f_n / f_n({fref} Hz) = √(E_eff(f)/E_eff({fref} Hz)) (Figure 4.2)"
+                    ),
                     x_label: "frequency (Hz)".into(),
                     y_label: "natural-frequency ratio".into(),
                     log_x: false,
@@ -1222,6 +1434,43 @@ impl LowampStudy {
         }
         Ok(())
     }
+}
+
+/// The temperature (°C, within ±40 °C of `around_c`) at which `model` has storage modulus
+/// `target_pa` at `frequency_hz`, by bisection on ln E'; `None` if not bracketed.
+pub fn temperature_for_modulus(
+    model: &crate::material::model::MaterialModel,
+    around_c: f64,
+    frequency_hz: f64,
+    target_pa: f64,
+) -> Option<f64> {
+    use crate::material::tts::celsius_to_kelvin;
+    let g = |t_c: f64| -> Option<f64> {
+        let e = model
+            .query(celsius_to_kelvin(t_c), frequency_hz)
+            .ok()?
+            .storage_modulus_pa;
+        (e > 0.0).then(|| (e / target_pa).ln())
+    };
+    let (mut a, mut b) = (around_c - 40.0, around_c + 40.0);
+    let (mut ga, gb) = (g(a)?, g(b)?);
+    if ga * gb > 0.0 {
+        return None;
+    }
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        let gm = g(m)?;
+        if gm == 0.0 || (b - a) < 1e-10 {
+            return Some(m);
+        }
+        if (gm > 0.0) == (ga > 0.0) {
+            a = m;
+            ga = gm;
+        } else {
+            b = m;
+        }
+    }
+    Some(0.5 * (a + b))
 }
 
 /// Run a `lowamp` scene from its file and text (the `run_file` dispatch arm).
@@ -1258,6 +1507,7 @@ mod tests {
         ];
         let b = agreement_band(&rows, 2.0);
         assert_eq!(b.band_hz, Some((150.0, 300.0)));
+        assert_eq!(b.runs_hz, vec![(150.0, 300.0), (500.0, 500.0)]);
         assert_eq!(b.disagreeing_hz, vec![100.0, 400.0]);
         assert_eq!(b.agreeing_hz, vec![150.0, 200.0, 300.0, 500.0]);
     }
