@@ -38,7 +38,7 @@ fn full_model_matches_independent_numpy() {
         .medium_at(100.0)
         .youngs_modulus_pa;
     assert!(
-        (e_eff / 9.26108489340345841e+04 - 1.0).abs() < 1e-9,
+        (e_eff / 8.63461868555739784e+04 - 1.0).abs() < 1e-9,
         "{e_eff}"
     );
     let refs = [
@@ -60,17 +60,17 @@ fn full_model_matches_independent_numpy() {
 }
 
 /// Thesis section 4.2.1 / Figure 4.3: E_eff = 88.26 kPa, c ≈ 11 m/s, λ = 110 mm at 100 Hz.
-/// With the DMTA-calibrated Prony material at 20 °C the model gives 92.6 kPa (+4.9 %),
-/// 11.49 m/s, 0.115 m — asserted at that achieved level. With E' = 4.13 MPa (the value the
-/// thesis must have used, ≈ 25 °C on our master curve) the thesis figures follow exactly.
+/// With the DMTA-calibrated Prony material at 20 °C, φ = 0.60, n = 6 and the Janssen mean
+/// pressure the model gives 86.35 kPa (−2.2 %), 11.09 m/s, 0.111 m — asserted at that achieved
+/// level. With E' = 4.58 MPa at 100 Hz (the value these inputs need) 88.26 kPa follows exactly.
 #[test]
 fn thesis_wave_speed_and_modulus() {
     let s = study();
     let med = s.solid(s.material.as_ref()).medium_at(100.0);
     assert!((med.density_kg_m3 - 702.0).abs() < 1e-9);
-    assert!((med.youngs_modulus_pa / THESIS_EFFECTIVE_MODULUS_PA - 1.0).abs() < 0.06);
-    assert!((med.wave_speed_m_s / 11.0 - 1.0).abs() < 0.05);
-    assert!((med.wavelength_m(100.0) / 0.110 - 1.0).abs() < 0.05);
+    assert!((med.youngs_modulus_pa / THESIS_EFFECTIVE_MODULUS_PA - 1.0).abs() < 0.025);
+    assert!((med.wave_speed_m_s / 11.0 - 1.0).abs() < 0.015);
+    assert!((med.wavelength_m(100.0) / 0.110 - 1.0).abs() < 0.015);
     // The inverse: the grain modulus that reproduces 88.26 kPa with these inputs, and the
     // thesis's own wave speed √(88.26e3/702) = 11.2128 m/s (rounded "about 11" in the text).
     let e = s.inputs.grain_modulus_for(THESIS_EFFECTIVE_MODULUS_PA);

@@ -1112,6 +1112,68 @@ impl LowampStudy {
                 );
             }
         }
+        // Input scenarios: which (φ, pressure, ν in eq 4-1) reproduce the thesis's 88.26 kPa with
+        // this material's E' at the reference frequency.
+        let mut scen = Vec::new();
+        rep.line(format!(
+            "input scenarios at {fref} Hz (E' = {:.4e} Pa):  φ  pressure  ν(4-1)  p (Pa)  E_eff (Pa)  c (m/s)  E_eff/88.26 kPa",
+            e_grain
+        ));
+        for phi_s in [0.60, 0.64] {
+            for (pm, depth) in [
+                (PressureModel::Hydrostatic, DepthChoice::Mean),
+                (
+                    PressureModel::Janssen {
+                        redirection_factor: sc.pressure.redirection_factor,
+                    },
+                    DepthChoice::Mean,
+                ),
+                (PressureModel::Hydrostatic, DepthChoice::Bottom),
+                (
+                    PressureModel::Janssen {
+                        redirection_factor: sc.pressure.redirection_factor,
+                    },
+                    DepthChoice::Bottom,
+                ),
+            ] {
+                for wp in [WaltonPoisson::Effective, WaltonPoisson::Grain] {
+                    let mut inp = self.inputs;
+                    inp.packing.packing_fraction = phi_s;
+                    inp.walton_poisson = wp;
+                    let rho_s = inp.grain.density_kg_m3 * phi_s;
+                    let (g, h) = (sc.pressure.gravity_m_s2, sc.cavity.fill_depth_m);
+                    inp.pressure_pa = match depth {
+                        DepthChoice::Mean => pm.mean_pressure_pa(rho_s, g, &self.section, h),
+                        DepthChoice::Bottom => pm.pressure_pa(rho_s, g, &self.section, h),
+                    };
+                    let md = inp.medium(e_grain);
+                    let dname = match depth {
+                        DepthChoice::Mean => "mean",
+                        DepthChoice::Bottom => "bottom",
+                    };
+                    rep.line(format!(
+                        "  {phi_s:.2}  {} {dname}  {}  {:.1}  {:.0}  {:.2}  {:.3}",
+                        pm.name(),
+                        wp.name(),
+                        inp.pressure_pa,
+                        md.youngs_modulus_pa,
+                        md.wave_speed_m_s,
+                        md.youngs_modulus_pa / THESIS_EFFECTIVE_MODULUS_PA
+                    ));
+                    scen.push(json!({
+                        "packing_fraction": phi_s,
+                        "pressure_model": pm.name(),
+                        "depth": dname,
+                        "walton_poisson": wp.name(),
+                        "confining_pressure_pa": inp.pressure_pa,
+                        "effective_modulus_pa": md.youngs_modulus_pa,
+                        "wave_speed_m_s": md.wave_speed_m_s,
+                        "grain_modulus_for_thesis_pa": inp.grain_modulus_for(THESIS_EFFECTIVE_MODULUS_PA),
+                    }));
+                }
+            }
+        }
+        rep.json("input_scenarios", Value::Array(scen));
         let mut alt = self.inputs;
         alt.packing.packing_fraction = if (phi - 0.64).abs() < 1e-12 {
             0.60
