@@ -1,8 +1,28 @@
 //! Traces: a uniformly sampled time column plus named channels whose names carry their unit
-//! (`time_s`, `force_n`, `accel_m_s2`, `disp_m`, …). CSV (header row) reading and writing.
+//! (`time_s`, `force_n`, `accel_m_s2`, `disp_m`, …). Reading and writing CSV (header row)
+//! and multichannel WAV.
 //!
 //! Column-name convention: lower case, unit last, SI (`force_n`, `vel_m_s`, `accel_m_s2`,
-//! `disp_m`, `energy_j`, `power_w`).
+//! `disp_m`, `energy_j`, `power_w`). Foreign headers are renamed with
+//! [`ReadOptions::map`] (`"Force (N)" → force_n`), and channels in other units are converted
+//! with [`ReadOptions::scale`].
+//!
+//! * [`read_csv`]: streaming, hand-rolled byte parser (≥ 10 M rows/s for three columns on
+//!   one core, see `benches/signal.rs`); memory is proportional to the channels kept
+//!   ([`ReadOptions::keep`]). Delimiter `,`, `;` or tab (detected from the header), CRLF,
+//!   a UTF-8 BOM, quoted header names and blank lines are accepted.
+//! * [`read_wav`] / [`Trace::write_wav`]: multichannel WAV via `hound`. A WAV file carries no
+//!   channel names, so channels are called `ch1`, `ch2`, … unless
+//!   [`ReadOptions::channel_names`] names them; integer samples are read as a fraction of
+//!   full scale (±1) times the channel's scale factor (its value at full scale, in SI
+//!   units).
+//! * [`read`]: dispatches on the extension (`.wav` → WAV, anything else → CSV).
+//!
+//! Checks on reading (each error names the file, the line — header = line 1 — and the
+//! column): NaN/Inf or non-numeric cells, a time column that does not strictly increase, a
+//! time step that differs from the first step by more than
+//! [`ReadOptions::time_step_tolerance`] (relative), missing columns, an empty file, a row
+//! with the wrong number of cells, a WAV whose channel count differs from the channel map.
 
 use crate::error::{Error, InputError, Result};
 use std::io::Write;
@@ -10,6 +30,132 @@ use std::path::Path;
 
 /// Name of the time column in every trace file.
 pub const TIME: &str = "time_s";
+
+/// How to read a trace file (CSV or WAV). `Default` reads every column of a CSV file with a
+/// `time_s` column and the default 1 % time-step tolerance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReadOptions {
+    /// Rename columns: `(name in the file, name to use)`, e.g. `("Time", "time_s")`.
+    /// Applied before `keep` and `scale`. Naming a column that is not in the file is an
+    /// error (it is almost always a typo).
+    pub map: Vec<(String, String)>,
+    /// Keep only these channels (names after mapping) besides `time_s`; `None` keeps all.
+    /// Unkept columns are skipped while parsing and cost no memory.
+    pub keep: Option<Vec<String>>,
+    /// Multiply a channel (name after mapping) by a factor, e.g. `("force_n", 1e-3)` for a
+    /// column in mN. For WAV integer samples the factor is the value at full scale.
+    pub scale: Vec<(String, f64)>,
+    /// Sample rate for a CSV file with no time column (then time starts at 0).
+    pub sample_rate_hz: Option<f64>,
+    /// Largest allowed relative difference between any time step and the first one
+    /// (default 0.01, i.e. 1 %; CSV times printed with few digits jitter a little).
+    pub time_step_tolerance: f64,
+    /// Field delimiter; `None` detects `,`, `;` or tab from the header row.
+    pub delimiter: Option<u8>,
+    /// WAV only: names of the channels in file order. Their number must equal the file's
+    /// channel count. `None` names them `ch1`, `ch2`, ….
+    pub channel_names: Option<Vec<String>>,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self {
+            map: Vec::new(),
+            keep: None,
+            scale: Vec::new(),
+            sample_rate_hz: None,
+            time_step_tolerance: 0.01,
+            delimiter: None,
+            channel_names: None,
+        }
+    }
+}
+
+/// The CSV reader's options (the same struct serves WAV files).
+pub type CsvOptions = ReadOptions;
+
+impl ReadOptions {
+    /// Parse a mapping list `old=new,old2=new2` (as the CLI's `--map` takes it).
+    pub fn parse_map(spec: &str) -> Result<Vec<(String, String)>> {
+        spec.split(',')
+            .filter(|p| !p.trim().is_empty())
+            .map(|p| {
+                let (a, b) = p.split_once('=').ok_or_else(|| {
+                    Error::Invalid(format!("mapping '{p}' is not of the form old=new"))
+                })?;
+                Ok((a.trim().to_string(), b.trim().to_string()))
+            })
+            .collect()
+    }
+    /// Parse a scale list `name=factor,…` (as the CLI's `--scale` takes it).
+    pub fn parse_scale(spec: &str) -> Result<Vec<(String, f64)>> {
+        spec.split(',')
+            .filter(|p| !p.trim().is_empty())
+            .map(|p| {
+                let (a, b) = p.split_once('=').ok_or_else(|| {
+                    Error::Invalid(format!("scale '{p}' is not of the form name=factor"))
+                })?;
+                let f: f64 = b.trim().parse().map_err(|_| {
+                    Error::Invalid(format!("scale factor '{b}' for '{a}' is not a number"))
+                })?;
+                if !f.is_finite() || f == 0.0 {
+                    return Err(Error::Invalid(format!(
+                        "scale factor for '{a}' must be finite and non-zero"
+                    )));
+                }
+                Ok((a.trim().to_string(), f))
+            })
+            .collect()
+    }
+}
+
+/// Read a CSV trace (header row, then one row per sample). See the module doc for what is
+/// checked; errors name file, line and column.
+pub fn read_csv(path: &Path, opts: &ReadOptions) -> Result<Trace> {
+    let f = std::fs::File::open(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    super::csvread::read_csv_from(f, path, opts)
+}
+
+/// Read a CSV trace from any reader; `name` is used in error messages.
+pub fn read_csv_from(r: impl std::io::Read, name: &Path, opts: &ReadOptions) -> Result<Trace> {
+    super::csvread::read_csv_from(r, name, opts)
+}
+
+/// Read a multichannel WAV trace. Channels are named from [`ReadOptions::channel_names`]
+/// (default `ch1`, `ch2`, …), then renamed by [`ReadOptions::map`] and scaled by
+/// [`ReadOptions::scale`]; integer samples are first divided by 2^(bits−1) (full scale = 1).
+pub fn read_wav(path: &Path, opts: &ReadOptions) -> Result<Trace> {
+    super::wav::read_wav(path, opts)
+}
+
+/// Read a trace, choosing the format from the extension (`.wav` → WAV, else CSV).
+pub fn read(path: &Path, opts: &ReadOptions) -> Result<Trace> {
+    let is_wav = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("wav"));
+    if is_wav {
+        read_wav(path, opts)
+    } else {
+        read_csv(path, opts)
+    }
+}
+
+/// WAV sample format for [`Trace::write_wav`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WavFormat {
+    /// 32-bit IEEE float, values written as value/scale (scale 1 by default: SI values).
+    Float32,
+    /// Signed 16-bit integers; each channel's full scale is its scale factor.
+    Int16,
+    /// Signed 24-bit integers; each channel's full scale is its scale factor.
+    Int24,
+    /// Signed 32-bit integers; each channel's full scale is its scale factor.
+    Int32,
+}
 
 /// One named channel of samples.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,6 +258,20 @@ impl Trace {
     /// Write as CSV with a header row (`time_s` first), full precision, atomically.
     pub fn write_csv(&self, path: &Path) -> Result<()> {
         crate::io::write_atomic_with(path, |w| self.write_csv_to(w))
+    }
+
+    /// Write as a multichannel WAV file (channels in trace order; the time column becomes
+    /// the sample rate, so the trace must be uniform). `scale` gives each channel's value at
+    /// full scale (None: Float32 → 1, integer formats → 1.25 × the channel's peak so nothing
+    /// clips). Read back with [`read_wav`] using the same names and scale factors. Returns
+    /// the scale factors used.
+    pub fn write_wav(
+        &self,
+        path: &Path,
+        format: WavFormat,
+        scale: Option<&[f64]>,
+    ) -> Result<Vec<f64>> {
+        super::wav::write_wav(self, path, format, scale)
     }
 
     /// Write CSV to any writer.

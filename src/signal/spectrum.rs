@@ -1,0 +1,424 @@
+//! Spectral building blocks shared by the analysers: complex tone amplitudes (a windowed
+//! DFT evaluated at an exact frequency), FFT amplitude spectra (realfft), tone detection with
+//! frequency refinement, and Welch cross-spectra.
+//!
+//! Conventions (used throughout [`super`]):
+//! * A real signal `x(t) = Re(X e^{jωt})` has complex amplitude (phasor) `X`; |X| is the
+//!   peak amplitude, arg X the phase at the start of the analysed record.
+//! * [`tone_phasors`] estimates `X = (2/Σw) Σ w_n x_n e^{−jω t_n}` (t_n = n/fs from the
+//!   record's first sample). With whole cycles and a rectangular or periodic-Hann window
+//!   this equals the FFT bin exactly; evaluating it at the tone frequency itself removes any
+//!   bin-rounding error.
+//! * Cross-spectra are `conj(F)·V`; the time-averaged power of a tone is
+//!   `P = ½ Re(conj(F) V) = ½ |F||V| cos(α − β)` (thesis eq 3-25), positive when the medium
+//!   absorbs power.
+
+use rustfft::num_complex::Complex64;
+
+/// Data window applied before a DFT.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Window {
+    /// No window (exact only for whole cycles).
+    Rect,
+    /// Periodic Hann window `w_n = ½(1 − cos 2πn/N)`: sidelobes fall as 1/f³, so leakage from
+    /// a non-integer number of cycles or from other tones is small.
+    Hann,
+}
+
+impl std::str::FromStr for Window {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "rect" | "rectangular" | "none" => Ok(Window::Rect),
+            "hann" | "hanning" => Ok(Window::Hann),
+            _ => Err(format!("unknown window '{s}' (rect or hann)")),
+        }
+    }
+}
+
+/// Every RESYNC samples the rotating phasors are recomputed exactly (sin_cos), bounding the
+/// round-off of the recurrence.
+const RESYNC: usize = 1024;
+
+/// Complex amplitudes of several channels at one frequency `f_hz`, with window `win` over
+/// the whole slice (see the module conventions). All channels must have the same length.
+/// Returns one phasor per channel. Cost: about 10 flops per sample per channel.
+pub fn tone_phasors(channels: &[&[f64]], fs_hz: f64, f_hz: f64, win: Window) -> Vec<Complex64> {
+    let n = channels.first().map_or(0, |c| c.len());
+    let mut acc = vec![Complex64::new(0.0, 0.0); channels.len()];
+    if n == 0 {
+        return acc;
+    }
+    let w = -2.0 * std::f64::consts::PI * f_hz / fs_hz;
+    let wh = 2.0 * std::f64::consts::PI / n as f64;
+    let mut wsum = 0.0;
+    let mut start = 0;
+    while start < n {
+        let end = (start + RESYNC).min(n);
+        let (s, c) = (w * start as f64).sin_cos();
+        let mut z = Complex64::new(c, s);
+        let (rs, rc) = w.sin_cos();
+        let rot = Complex64::new(rc, rs);
+        match win {
+            Win::Rect => {
+                for i in start..end {
+                    for (a, ch) in acc.iter_mut().zip(channels) {
+                        let x = ch[i];
+                        a.re += x * z.re;
+                        a.im += x * z.im;
+                    }
+                    z *= rot;
+                }
+                wsum += (end - start) as f64;
+            }
+            Win::Hann => {
+                let (hs, hc) = (wh * start as f64).sin_cos();
+                let mut h = Complex64::new(hc, hs);
+                let (hrs, hrc) = wh.sin_cos();
+                let hrot = Complex64::new(hrc, hrs);
+                for i in start..end {
+                    let wt = 0.5 - 0.5 * h.re;
+                    wsum += wt;
+                    let zr = z.re * wt;
+                    let zi = z.im * wt;
+                    for (a, ch) in acc.iter_mut().zip(channels) {
+                        let x = ch[i];
+                        a.re += x * zr;
+                        a.im += x * zi;
+                    }
+                    z *= rot;
+                    h *= hrot;
+                }
+            }
+        }
+        start = end;
+    }
+    let k = 2.0 / wsum;
+    acc.iter_mut().for_each(|a| *a *= k);
+    acc
+}
+
+use Window as Win;
+
+/// Two-channel special case of [`tone_phasors`] (the power-flow hot loop), unrolled.
+pub fn tone_phasors2(a: &[f64], b: &[f64], fs_hz: f64, f_hz: f64, win: Window) -> [Complex64; 2] {
+    let n = a.len().min(b.len());
+    if n == 0 {
+        return [Complex64::new(0.0, 0.0); 2];
+    }
+    let w = -2.0 * std::f64::consts::PI * f_hz / fs_hz;
+    let wh = 2.0 * std::f64::consts::PI / n as f64;
+    let (mut ar, mut ai, mut br, mut bi) = (0.0, 0.0, 0.0, 0.0);
+    let mut wsum = 0.0;
+    let (rs, rc) = w.sin_cos();
+    let (hrs, hrc) = wh.sin_cos();
+    let mut start = 0;
+    while start < n {
+        let end = (start + RESYNC).min(n);
+        let (s, c) = (w * start as f64).sin_cos();
+        let (mut zr, mut zi) = (c, s);
+        if win == Win::Rect {
+            for i in start..end {
+                ar += a[i] * zr;
+                ai += a[i] * zi;
+                br += b[i] * zr;
+                bi += b[i] * zi;
+                let t = zr * rc - zi * rs;
+                zi = zr * rs + zi * rc;
+                zr = t;
+            }
+            wsum += (end - start) as f64;
+        } else {
+            let (hs, hc) = (wh * start as f64).sin_cos();
+            let (mut hr, mut hi) = (hc, hs);
+            for i in start..end {
+                let wt = 0.5 - 0.5 * hr;
+                wsum += wt;
+                let (xr, xi) = (zr * wt, zi * wt);
+                ar += a[i] * xr;
+                ai += a[i] * xi;
+                br += b[i] * xr;
+                bi += b[i] * xi;
+                let t = zr * rc - zi * rs;
+                zi = zr * rs + zi * rc;
+                zr = t;
+                let t = hr * hrc - hi * hrs;
+                hi = hr * hrs + hi * hrc;
+                hr = t;
+            }
+        }
+        start = end;
+    }
+    let k = 2.0 / wsum;
+    [
+        Complex64::new(ar * k, ai * k),
+        Complex64::new(br * k, bi * k),
+    ]
+}
+
+/// One-sided FFT spectrum of `x` with a Hann window, scaled so a tone of peak amplitude A
+/// centred on a bin reads A (|X_k| = 2|DFT_k|/Σw). Returns (frequencies in Hz, phasors).
+/// The mean is removed first.
+pub fn spectrum(x: &[f64], fs_hz: f64, win: Window) -> (Vec<f64>, Vec<Complex64>) {
+    let n = x.len();
+    if n < 2 {
+        return (Vec::new(), Vec::new());
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let mut planner = realfft::RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(n);
+    let mut inp = fft.make_input_vec();
+    let mut out = fft.make_output_vec();
+    let mut wsum = 0.0;
+    for (i, (d, &v)) in inp.iter_mut().zip(x).enumerate() {
+        let w = window_value(win, i, n);
+        wsum += w;
+        *d = (v - mean) * w;
+    }
+    // The lengths come from make_input_vec/make_output_vec, so process cannot fail.
+    let _ = fft.process(&mut inp, &mut out);
+    let k = 2.0 / wsum;
+    out.iter_mut().for_each(|c| *c *= k);
+    let freqs = (0..out.len())
+        .map(|i| i as f64 * fs_hz / n as f64)
+        .collect();
+    (freqs, out)
+}
+
+/// The window's value at sample `i` of `n` (periodic Hann).
+pub fn window_value(win: Window, i: usize, n: usize) -> f64 {
+    match win {
+        Win::Rect => 1.0,
+        Win::Hann => 0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / n as f64).cos(),
+    }
+}
+
+/// Largest number of samples used by the coarse detection FFT (longer records are refined
+/// by phase tracking instead, see [`refine_frequency`]).
+pub const DETECT_MAX: usize = 1 << 20;
+
+/// Find spectral peaks of a score spectrum `s` (e.g. |F||A|/ω): local maxima above
+/// `rel_threshold × max`, with parabolic interpolation of log s around each peak. Returns
+/// the interpolated frequencies, strongest first. `min_hz` excludes the region near DC.
+pub fn find_peaks(freqs: &[f64], s: &[f64], rel_threshold: f64, min_hz: f64) -> Vec<f64> {
+    let n = s.len();
+    if n < 5 || freqs.len() != n {
+        return Vec::new();
+    }
+    let df = freqs[1] - freqs[0];
+    let lo = ((min_hz / df).ceil() as usize).max(2);
+    let smax = s[lo.min(n - 1)..n - 1]
+        .iter()
+        .cloned()
+        .fold(0.0f64, f64::max);
+    if smax <= 0.0 {
+        return Vec::new();
+    }
+    let mut peaks: Vec<(f64, f64)> = Vec::new();
+    for k in lo..n - 2 {
+        let v = s[k];
+        if v > rel_threshold * smax
+            && v > s[k - 1]
+            && v >= s[k + 1]
+            && v > s[k - 2]
+            && v >= s[k + 2]
+        {
+            let (a, b, c) = (s[k - 1].max(1e-300).ln(), v.ln(), s[k + 1].max(1e-300).ln());
+            let den = a - 2.0 * b + c;
+            let d = if den < 0.0 {
+                (0.5 * (a - c) / den).clamp(-0.5, 0.5)
+            } else {
+                0.0
+            };
+            peaks.push((v, freqs[k] + d * df));
+        }
+    }
+    peaks.sort_by(|x, y| y.0.total_cmp(&x.0));
+    peaks.into_iter().map(|p| p.1).collect()
+}
+
+/// Refine a tone frequency by phase tracking: the phase advance of the tone between the two
+/// halves of a record, compared with the advance expected at the current estimate, gives the
+/// frequency error. Applied on records growing ×4 each step (so the phase stays
+/// unambiguous), ending with the whole of `x`. Needs an initial error below about
+/// 0.2 × fs/`start_len`. `others` are other tones present (they are not removed; the Hann
+/// window keeps their leakage small when they are a few bins away).
+pub fn refine_frequency(x: &[f64], fs_hz: f64, f0: f64, start_len: usize) -> f64 {
+    let mut f = f0;
+    let n_all = x.len();
+    let mut len = start_len.clamp(16, n_all.max(16)).min(n_all);
+    loop {
+        for _ in 0..2 {
+            let h = len / 2;
+            if h < 8 {
+                return f;
+            }
+            let p1 = tone_phasors(&[&x[..h]], fs_hz, f, Win::Hann)[0];
+            let p2 = tone_phasors(&[&x[h..2 * h]], fs_hz, f, Win::Hann)[0];
+            if p1.norm() == 0.0 || p2.norm() == 0.0 {
+                return f;
+            }
+            // Both phasors use their own start as t = 0; at the true frequency f_t the
+            // second leads the first by 2π f_t h/fs, our reference assumed 2π f h/fs.
+            let th = h as f64 / fs_hz;
+            let adv = (p2 * p1.conj()).arg() - 2.0 * std::f64::consts::PI * f * th;
+            let d = wrap(adv) / (2.0 * std::f64::consts::PI * th);
+            f += d;
+        }
+        if len == n_all {
+            return f;
+        }
+        len = (len * 4).min(n_all);
+    }
+}
+
+/// Wrap an angle into (−π, π].
+pub fn wrap(a: f64) -> f64 {
+    let tau = 2.0 * std::f64::consts::PI;
+    let mut r = a % tau;
+    if r > std::f64::consts::PI {
+        r -= tau;
+    } else if r <= -std::f64::consts::PI {
+        r += tau;
+    }
+    r
+}
+
+/// Welch-averaged one-sided cross-spectral density `G_xy(f) = 2 conj(X)·Y / (fs Σw²)`
+/// (units of x·y per Hz) with periodic-Hann segments of `seg` samples and 50 % overlap.
+/// Returns (frequencies, G_xy, number of segments). The integral Σ Re G_xy Δf over a band
+/// is the time-averaged product x·y carried by that band.
+pub fn welch_cross(
+    x: &[f64],
+    y: &[f64],
+    fs_hz: f64,
+    seg: usize,
+) -> (Vec<f64>, Vec<Complex64>, usize) {
+    let n = x.len().min(y.len());
+    if seg < 8 || n < seg {
+        return (Vec::new(), Vec::new(), 0);
+    }
+    let mut planner = realfft::RealFftPlanner::<f64>::new();
+    let fft = planner.plan_fft_forward(seg);
+    let mut ix = fft.make_input_vec();
+    let mut iy = fft.make_input_vec();
+    let mut ox = fft.make_output_vec();
+    let mut oy = fft.make_output_vec();
+    let win: Vec<f64> = (0..seg).map(|i| window_value(Win::Hann, i, seg)).collect();
+    let w2: f64 = win.iter().map(|w| w * w).sum();
+    let mut acc = vec![Complex64::new(0.0, 0.0); ox.len()];
+    let step = seg / 2;
+    let mut count = 0usize;
+    let mut s = 0;
+    while s + seg <= n {
+        let mx = x[s..s + seg].iter().sum::<f64>() / seg as f64;
+        let my = y[s..s + seg].iter().sum::<f64>() / seg as f64;
+        for i in 0..seg {
+            ix[i] = (x[s + i] - mx) * win[i];
+            iy[i] = (y[s + i] - my) * win[i];
+        }
+        let _ = fft.process(&mut ix, &mut ox);
+        let _ = fft.process(&mut iy, &mut oy);
+        for ((a, p), q) in acc.iter_mut().zip(&ox).zip(&oy) {
+            *a += p.conj() * q;
+        }
+        count += 1;
+        s += step;
+    }
+    let last = acc.len() - 1;
+    let k = 2.0 / (fs_hz * w2 * count as f64);
+    for (i, a) in acc.iter_mut().enumerate() {
+        *a *= if i == 0 || (i == last && seg.is_multiple_of(2)) {
+            k / 2.0
+        } else {
+            k
+        };
+    }
+    let freqs = (0..acc.len())
+        .map(|i| i as f64 * fs_hz / seg as f64)
+        .collect();
+    (freqs, acc, count)
+}
+
+/// Two-sided Student-t quantile t_{0.975, dof} (95 % coverage) for small samples; 1.96
+/// beyond 30 degrees of freedom.
+pub fn t95(dof: usize) -> f64 {
+    const T: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match dof {
+        0 => f64::INFINITY,
+        d if d <= 30 => T[d - 1],
+        _ => 1.96,
+    }
+}
+
+/// Mean and sample standard deviation.
+pub fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let m = v.iter().sum::<f64>() / n as f64;
+    if n < 2 {
+        return (m, f64::NAN);
+    }
+    let s2 = v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1) as f64;
+    (m, s2.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Oracle: the direct complex sum written out naively.
+    fn naive(x: &[f64], fs: f64, f: f64, win: Window) -> Complex64 {
+        let n = x.len();
+        let mut acc = Complex64::new(0.0, 0.0);
+        let mut ws = 0.0;
+        for (i, &v) in x.iter().enumerate() {
+            let w = window_value(win, i, n);
+            ws += w;
+            acc +=
+                v * w * Complex64::from_polar(1.0, -2.0 * std::f64::consts::PI * f * i as f64 / fs);
+        }
+        acc * (2.0 / ws)
+    }
+
+    #[test]
+    fn phasor_matches_naive_sum_and_fft_bin() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let x: Vec<f64> = (0..5000).map(|_| rng.gen_range(-1.0..1.0)).collect();
+        let y: Vec<f64> = (0..5000).map(|_| rng.gen_range(-1.0..1.0)).collect();
+        for win in [Window::Rect, Window::Hann] {
+            for f in [3.0, 44.1234, 1234.5] {
+                let want = naive(&x, 5000.0, f, win);
+                let got = tone_phasors(&[&x], 5000.0, f, win)[0];
+                let got2 = tone_phasors2(&x, &y, 5000.0, f, win)[0];
+                assert!((got - want).norm() < 1e-12, "{win:?} {f}");
+                assert!((got2 - want).norm() < 1e-12, "{win:?} {f}");
+            }
+        }
+        // On-bin frequency: equals the FFT bin (after the FFT's mean removal, bin 50).
+        let m = x.iter().sum::<f64>() / x.len() as f64;
+        let xc: Vec<f64> = x.iter().map(|v| v - m).collect();
+        let (fr, sp) = spectrum(&xc, 5000.0, Window::Hann);
+        let d = tone_phasors(&[&xc], 5000.0, fr[50], Window::Hann)[0];
+        assert!((sp[50] - d).norm() < 1e-12);
+    }
+
+    #[test]
+    fn refine_recovers_off_bin_frequency() {
+        let fs = 5000.0;
+        let f = 44.0371;
+        let x: Vec<f64> = (0..200_000)
+            .map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / fs + 0.3).sin())
+            .collect();
+        let got = refine_frequency(&x, fs, 44.0, 4096);
+        assert!((got - f).abs() < 1e-7, "{got}");
+    }
+}
