@@ -75,6 +75,7 @@ pub fn run_file(path: &Path, opts: &RunOptions) -> Result<Report> {
     };
     // Each virtual experiment adds its arm here.
     match kind.as_str() {
+        "lowamp" => crate::lowamp::scene::run(path, &text, opts),
         "drop-test" => crate::rig::drop::run_scene(path, &text, opts),
         other => Err(
             InputError::new(path, format!("unknown scene kind '{other}'"))
