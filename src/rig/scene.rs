@@ -75,6 +75,7 @@ pub fn run_file(path: &Path, opts: &RunOptions) -> Result<Report> {
     };
     // Each virtual experiment adds its arm here.
     match kind.as_str() {
+        "lowamp" => crate::lowamp::scene::run(path, &text, opts),
         "drop-test" => crate::rig::drop::run_scene(path, &text, opts),
         "particle-rig" => crate::rig::particle::run_scene(path, &text, opts),
         "sdof-slider" => crate::rig::sdof::run_scene(path, &text, opts),
