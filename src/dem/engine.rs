@@ -205,6 +205,7 @@ pub struct World {
     /// Box walls.
     pub walls: Vec<Wall>,
     escape: Vec<Wall>,
+    wall_escape: Vec<bool>,
     /// Stored wall-contact shear force per (particle, wall), index `i * walls.len() + w`.
     pub wall_fs: Vec<V3>,
     wall_sliding: Vec<bool>,
@@ -326,7 +327,17 @@ impl World {
             pw: spec.pw,
             options: spec.options,
             walls: spec.walls,
-            escape: spec.escape,
+            wall_escape: spec
+                .walls
+                .iter()
+                .map(|w| spec.escape.contains(w))
+                .collect(),
+            escape: spec
+                .escape
+                .iter()
+                .filter(|e| !spec.walls.contains(e))
+                .cloned()
+                .collect(),
             wall_fs: vec![V3::zeros(); n * nw],
             wall_sliding: vec![false; n * nw],
             box_x: V3::zeros(),
@@ -685,6 +696,16 @@ impl World {
                     let dw = wall.normal.dot(&rel) - wall.offset;
                     let k = i * nw + w;
                     let r = self.radius[i];
+                    if dw < 0.0 && self.wall_escape[w] {
+                        return Err(sim_err(
+                            t,
+                            Some(i),
+                            format!(
+                                "particle {i} left the box during {} (its centre passed through wall {w}; centre at ({:.4}, {:.4}, {:.4}) m in the box frame)",
+                                self.phase, rel.x, rel.y, rel.z
+                            ),
+                        ));
+                    }
                     if dw >= r || dw.is_nan() {
                         if self.wall_fs[k] != V3::zeros() || self.wall_sliding[k] {
                             self.wall_fs[k] = V3::zeros();
