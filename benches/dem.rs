@@ -39,7 +39,12 @@ fn main() {
         w.run_prescribed(&m, steps).expect("run");
         let s = t.elapsed().as_secs_f64();
         let c = cpu_seconds() - c0;
-        rates.push((steps as f64 * 200.0 / s, s, w.rebuilds, steps as f64 * 200.0 / c));
+        rates.push((
+            steps as f64 * 200.0 / s,
+            s,
+            w.rebuilds,
+            steps as f64 * 200.0 / c,
+        ));
     }
     let mut cpu: Vec<f64> = rates.iter().map(|r| r.3).collect();
     cpu.sort_by(f64::total_cmp);

@@ -326,12 +326,8 @@ impl World {
             pp: spec.pp,
             pw: spec.pw,
             options: spec.options,
-            walls: spec.walls,
-            wall_escape: spec
-                .walls
-                .iter()
-                .map(|w| spec.escape.contains(w))
-                .collect(),
+            walls: spec.walls.clone(),
+            wall_escape: spec.walls.iter().map(|w| spec.escape.contains(w)).collect(),
             escape: spec
                 .escape
                 .iter()
@@ -383,6 +379,15 @@ impl World {
     pub fn set_box(&mut self, x_now: V3, x_prev: V3) {
         self.box_x = x_now;
         self.box_x_prev = x_prev;
+    }
+
+    /// Move every particle (and the box) by `dx`: the same bed, shifted.
+    pub fn translate(&mut self, dx: V3) {
+        for p in self.pos.iter_mut().chain(self.ref_pos.iter_mut()) {
+            *p += dx;
+        }
+        self.box_x += dx;
+        self.box_x_prev += dx;
     }
 
     /// Set a particle's radius (packing growth); the neighbour list accounts for it.

@@ -28,7 +28,7 @@
 //! electromechanics (the shaker is an ideal force source), transverse box motion (the box
 //! moves along the drive direction only).
 
-use crate::dem::engine::{BoxDriver, Wall, World};
+use crate::dem::engine::{BoxDriver, Wall};
 use crate::dem::ledger::Ledger;
 use crate::dem::motion::{Motion, Sinusoid};
 use crate::dem::output::{self, ContactStats};
@@ -46,6 +46,9 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 type V3 = Vector3<f64>;
+
+/// A ledger CSV column: name and accessor.
+type LedgerColumn = (&'static str, fn(&Ledger) -> f64);
 
 /// Acceleration of one "g" used for scene amplitudes, m/s².
 pub const G_SCENE: f64 = 9.81;
@@ -498,8 +501,15 @@ pub struct PointResult {
     pub rig_power_w: Option<f64>,
     /// Its 95 % uncertainty, W.
     pub rig_power_uncertainty_w: Option<f64>,
-    /// (rig − ledger window) / ledger window.
+    /// (rig − ledger wall work rate) / ledger wall work rate over the analysed window: both
+    /// are the power delivered to the bed, one from the virtual traces (FFT power flow), one
+    /// from the DEM's per-step wall force × box velocity.
     pub rig_vs_ledger_rel_diff: Option<f64>,
+    /// (rig − ledger dissipation rate) / ledger dissipation rate over the same window; differs
+    /// from the above by the bed's release of stored energy (compaction), which no rig sees.
+    pub rig_vs_ledger_dissipation_rel_diff: Option<f64>,
+    /// Release of stored mechanical energy by the bed in the window (dissipation − input), W.
+    pub stored_energy_release_w: f64,
     /// Phase error removed by the calibration, rad.
     pub calibration_phase_rad: Option<f64>,
     /// Equivalent viscous damping from the rig, N·s/m.
@@ -575,7 +585,10 @@ fn validate(s: &ContainerScene, path: &Path, text: &str) -> Result<()> {
         e.into()
     };
     if s.kind != "container" {
-        return Err(bad("kind", format!("expected \"container\", got \"{}\"", s.kind)));
+        return Err(bad(
+            "kind",
+            format!("expected \"container\", got \"{}\"", s.kind),
+        ));
     }
     let pos = |v: f64| v > 0.0 && v.is_finite();
     if !s.box_.inner_size_m.iter().all(|v| pos(*v)) {
@@ -765,13 +778,7 @@ struct Traces {
     accel: Vec<f64>,
 }
 
-fn instrument(
-    rig: &RigSpec,
-    force: &[f64],
-    accel: &[f64],
-    dt: f64,
-    seed: u64,
-) -> Result<Traces> {
+fn instrument(rig: &RigSpec, force: &[f64], accel: &[f64], dt: f64, seed: u64) -> Result<Traces> {
     let m = ((1.0 / (rig.sample_rate_hz * dt)).round() as usize).max(1);
     let fs_hz = 1.0 / (m as f64 * dt);
     let mut f = boxcar(force, m);
@@ -852,11 +859,7 @@ fn run_point_prepared(
     o: &PointOptions,
 ) -> Result<PointResult> {
     let sw = Stopwatch::start();
-    let dir = s
-        .shaking
-        .direction
-        .vector()
-        .map_err(|m| Error::Invalid(m))?;
+    let dir = s.shaking.direction.vector().map_err(Error::Invalid)?;
     let dt_req = o.time_step_s.or(s.time_step_s);
     let mut world = prep
         .bed
@@ -875,7 +878,10 @@ fn run_point_prepared(
     let (k, c) = match &rig {
         Some(r) => {
             let wn = 2.0 * PI * r.suspension_frequency_hz;
-            (m_box * wn * wn, 2.0 * r.suspension_damping_ratio * m_box * wn)
+            (
+                m_box * wn * wn,
+                2.0 * r.suspension_damping_ratio * m_box * wn,
+            )
         }
         None => (0.0, 0.0),
     };
@@ -899,7 +905,13 @@ fn run_point_prepared(
     };
     world.set_box(motion.displacement(0.0), motion.displacement(-dt));
     if s.shaking.mode == DriveMode::Shaker {
+        // Start on the steady-state orbit of M·ẍ + k·x = F₀ cos ωt (x = −X_ss cos ωt, at rest
+        // at t = 0) so the soft suspension's rigid-body mode is not set ringing.
+        let x0 = -drive.shaker_f0 / ((m_box + m_bed) * w * w - k);
+        drive.x = x0;
+        drive.x_prev = x0;
         world.set_box(V3::zeros(), V3::zeros());
+        world.translate(dir * x0);
     }
     world.reset_ledger();
     let nsteps = (s.shaking.duration_s / dt).round() as u64;
@@ -929,7 +941,7 @@ fn run_point_prepared(
         if let Some(st) = stats.as_mut() {
             st.sample(&world);
         }
-        if step as usize % m_block == 0 {
+        if (step as usize).is_multiple_of(m_block) {
             let l = world.ledger;
             e_tot.push(l.dissipated_j());
             e_fric.push(l.friction_j);
@@ -985,6 +997,7 @@ fn run_point_prepared(
     let mut rig_power = None;
     let mut rig_unc = None;
     let mut rig_rel = None;
+    let mut rig_rel_d = None;
     let mut cal_phase = None;
     let mut rig_ceq = None;
     let mut rig_x = None;
@@ -1009,13 +1022,13 @@ fn run_point_prepared(
         if r.calibration {
             let (cf, ca) = empty_run(s, p, r, dt, dir, m_box, k, c)?;
             let ct = instrument(r, &cf, &ca, dt, r.noise_seed.wrapping_add(1))?;
-            let cal =
-                crate::signal::power::Calibration::from_signals(ct.fs_hz, &ct.force, &ct.accel, &popts)?;
+            let cal = crate::signal::power::Calibration::from_signals(
+                ct.fs_hz, &ct.force, &ct.accel, &popts,
+            )?;
             popts.calibration = Some(cal);
         }
         let i0 = skip_blocks.min(tr.force.len());
-        let pr =
-            crate::signal::power::analyse(tr.fs_hz, &tr.force[i0..], &tr.accel[i0..], &popts)?;
+        let pr = crate::signal::power::analyse(tr.fs_hz, &tr.force[i0..], &tr.accel[i0..], &popts)?;
         // Ledger over exactly the analysed samples.
         let i1 = (i0 + pr.samples_used).min(e_tot.len() - 1);
         let span = (i1 - i0).max(1) as f64 / fs_e;
@@ -1023,7 +1036,8 @@ fn run_point_prepared(
         wall_power = (e_wall[i1] - e_wall[i0]) / span;
         rig_power = Some(pr.power_w);
         rig_unc = Some(pr.power_uncertainty_w);
-        rig_rel = Some((pr.power_w - win_power) / win_power);
+        rig_rel = Some((pr.power_w - wall_power) / wall_power);
+        rig_rel_d = Some((pr.power_w - win_power) / win_power);
         cal_phase = pr.tones.first().map(|t| t.calibration_phase_rad);
         rig_ceq = Some(pr.ceq_n_s_per_m);
         rig_x = Some(pr.displacement_amplitude_m);
@@ -1038,7 +1052,7 @@ fn run_point_prepared(
     }
     if let (false, Some(d)) = (ledger_rows.is_empty(), &out_dir) {
         let mut t = Trace::new(ledger_rows.iter().map(|l| l.time_s).collect());
-        let cols: [(&str, fn(&Ledger) -> f64); 12] = [
+        let cols: [LedgerColumn; 12] = [
             ("dissipated_friction_j", |l| l.friction_j),
             ("dissipated_viscous_normal_j", |l| l.viscous_normal_j),
             ("dissipated_viscous_shear_j", |l| l.viscous_shear_j),
@@ -1077,6 +1091,8 @@ fn run_point_prepared(
         rig_power_w: rig_power,
         rig_power_uncertainty_w: rig_unc,
         rig_vs_ledger_rel_diff: rig_rel,
+        rig_vs_ledger_dissipation_rel_diff: rig_rel_d,
+        stored_energy_release_w: win_power - wall_power,
         calibration_phase_rad: cal_phase,
         rig_ceq_n_s_per_m: rig_ceq,
         rig_displacement_m: rig_x,
@@ -1130,6 +1146,11 @@ fn empty_run(
         force: Vec::new(),
         accel: Vec::new(),
     };
+    if s.shaking.mode == DriveMode::Shaker {
+        let x0 = -drive.shaker_f0 / (m_box * w * w - k);
+        drive.x = x0;
+        drive.x_prev = x0;
+    }
     let nsteps = (s.shaking.duration_s / dt).round() as u64;
     let zero = V3::zeros();
     for n in 0..nsteps {
@@ -1245,16 +1266,36 @@ fn report(
     r.text("lid", "box", res.lid.clone());
     r.num("box_mass_kg", "box mass", res.box_mass_kg, "kg");
     r.text(
-        "bed",
+        "bed_file",
         "settled bed",
         format!(
-            "{} ({}), unbalanced/contact force {:.2e}, mean contact force {:.3e} N (thesis 2.78e-2 N), top {:.4} m",
+            "{} ({})",
             res.bed_file.display(),
-            if res.bed_regenerated { "generated now" } else { "reused checkpoint" },
-            res.bed_unbalanced_ratio,
-            res.bed_mean_contact_force_n,
-            res.bed_top_m
+            if res.bed_regenerated {
+                "packed by this run"
+            } else {
+                "checkpoint reused"
+            }
         ),
+    );
+    r.num(
+        "bed_unbalanced_ratio",
+        "  mean unbalanced / mean contact force",
+        res.bed_unbalanced_ratio,
+        "",
+    );
+    r.num(
+        "bed_mean_contact_force_n",
+        "  mean contact force",
+        res.bed_mean_contact_force_n,
+        "N",
+    )
+    .note_last("thesis: 2.78e-2 N");
+    r.num(
+        "bed_top_m",
+        "  top of the highest sphere",
+        res.bed_top_m,
+        "m",
     );
     r.text(
         "drive_mode",
@@ -1267,7 +1308,12 @@ fn report(
     if res.points.len() == 1 {
         let p = &res.points[0];
         r.num("frequency_hz", "frequency", p.frequency_hz, "Hz");
-        r.num("displacement_amplitude_m", "displacement amplitude", p.amplitude_m, "m");
+        r.num(
+            "displacement_amplitude_m",
+            "displacement amplitude",
+            p.amplitude_m,
+            "m",
+        );
         r.num("gamma", "Γ = Xω²/g", p.gamma, "");
         r.num_pm(
             "power_w",
@@ -1282,14 +1328,34 @@ fn report(
                 .as_ref()
                 .map(|r| r.source.clone())
                 .unwrap_or_else(|| "reference".into());
-            r.note_last(format!("{src}: {rp} W"));
             r.num("reference_power_w", "reference power", rp, "W");
+            r.note_last(src);
         }
-        r.num("friction_power_w", "  friction part", p.friction_power_w, "W");
+        r.num(
+            "friction_power_w",
+            "  friction part",
+            p.friction_power_w,
+            "W",
+        );
         r.num("viscous_power_w", "  viscous part", p.viscous_power_w, "W");
-        r.num("viscous_normal_power_w", "    normal", p.viscous_normal_power_w, "W");
-        r.num("viscous_shear_power_w", "    shear", p.viscous_shear_power_w, "W");
-        r.num("friction_fraction", "friction fraction", p.friction_fraction, "");
+        r.num(
+            "viscous_normal_power_w",
+            "    normal",
+            p.viscous_normal_power_w,
+            "W",
+        );
+        r.num(
+            "viscous_shear_power_w",
+            "    shear",
+            p.viscous_shear_power_w,
+            "W",
+        );
+        r.num(
+            "friction_fraction",
+            "friction fraction",
+            p.friction_fraction,
+            "",
+        );
         if let Some(h) = halved.and_then(|h| h.points.first()) {
             r.num("power_halved_dt_w", "power at Δt/2", h.power_w, "W");
             r.num(
@@ -1305,8 +1371,18 @@ fn report(
                 "",
             );
         }
-        r.num("dissipated_j", "dissipated over shaking", p.dissipated_j, "J");
-        r.num("ledger_residual_j", "ledger closure residual", p.ledger_residual_j, "J");
+        r.num(
+            "dissipated_j",
+            "dissipated over shaking",
+            p.dissipated_j,
+            "J",
+        );
+        r.num(
+            "ledger_residual_j",
+            "ledger closure residual",
+            p.ledger_residual_j,
+            "J",
+        );
         r.num(
             "ledger_closure_rel_error",
             "ledger closure |residual|/dissipated",
@@ -1319,7 +1395,12 @@ fn report(
             p.ledger_window_power_w,
             "W",
         );
-        r.num("wall_power_w", "wall work rate in that window", p.wall_power_w, "W");
+        r.num(
+            "wall_power_w",
+            "ledger power delivered by the walls in that window",
+            p.wall_power_w,
+            "W",
+        );
         if let Some(rp) = p.rig_power_w {
             r.num_pm(
                 "rig_power_w",
@@ -1329,10 +1410,34 @@ fn report(
                 "W",
             );
             if let Some(d) = p.rig_vs_ledger_rel_diff {
-                r.num("rig_vs_ledger_rel_diff", "rig vs ledger (relative)", d, "");
+                r.num(
+                    "rig_vs_ledger_rel_diff",
+                    "rig vs ledger power delivered (relative)",
+                    d,
+                    "",
+                );
+            }
+            if let Some(d) = p.rig_vs_ledger_dissipation_rel_diff {
+                r.num(
+                    "rig_vs_ledger_dissipation_rel_diff",
+                    "rig vs ledger dissipation (relative)",
+                    d,
+                    "",
+                );
+                r.num(
+                    "stored_energy_release_w",
+                    "  bed's release of stored energy (compaction)",
+                    p.stored_energy_release_w,
+                    "W",
+                );
             }
             if let Some(c) = p.calibration_phase_rad {
-                r.num("calibration_phase_rad", "calibration phase removed", c, "rad");
+                r.num(
+                    "calibration_phase_rad",
+                    "calibration phase removed",
+                    c,
+                    "rad",
+                );
             }
             if let Some(c) = p.rig_ceq_n_s_per_m {
                 r.num("ceq_n_s_per_m", "equivalent damping C_eq", c, "N·s/m");
@@ -1354,7 +1459,16 @@ fn report(
     } else {
         r.line(format!(
             "{:>8} {:>10} {:>7} {:>11} {:>11} {:>9} {:>9} {:>11} {:>9} {:>9}",
-            "f_Hz", "X_m", "Γ", "P_W", "ref_P_W", "fric", "ref_fric", "rig_P_W", "closure", "dt_err"
+            "f_Hz",
+            "X_m",
+            "Γ",
+            "P_W",
+            "ref_P_W",
+            "fric",
+            "ref_fric",
+            "rig_P_W",
+            "closure",
+            "dt_err"
         ));
         let mut rows = Vec::new();
         for (i, p) in res.points.iter().enumerate() {
@@ -1365,19 +1479,26 @@ fn report(
                 p.amplitude_m,
                 p.gamma,
                 p.power_w,
-                p.reference_power_w.map(|v| format!("{v:.3e}")).unwrap_or("-".into()),
+                p.reference_power_w
+                    .map(|v| format!("{v:.3e}"))
+                    .unwrap_or("-".into()),
                 p.friction_fraction,
                 p.reference_friction_fraction
                     .map(|v| format!("{v:.2}"))
                     .unwrap_or("-".into()),
-                p.rig_power_w.map(|v| format!("{v:.3e}")).unwrap_or("-".into()),
+                p.rig_power_w
+                    .map(|v| format!("{v:.3e}"))
+                    .unwrap_or("-".into()),
                 p.ledger_closure_rel_error,
                 h.map(|h| format!("{:.1e}", (h.power_w - p.power_w).abs()))
                     .unwrap_or("-".into()),
             ));
             let mut v = serde_json::to_value(p).unwrap_or(serde_json::Value::Null);
             if let (Some(h), Some(obj)) = (h, v.as_object_mut()) {
-                obj.insert("power_halved_dt_w".into(), crate::report::num_value(h.power_w));
+                obj.insert(
+                    "power_halved_dt_w".into(),
+                    crate::report::num_value(h.power_w),
+                );
             }
             rows.push(v);
         }
@@ -1393,9 +1514,18 @@ fn report(
             worst,
             "",
         );
-        let ps: f64 = res.points.iter().map(|p| p.particle_steps_per_s).sum::<f64>()
+        let ps: f64 = res
+            .points
+            .iter()
+            .map(|p| p.particle_steps_per_s)
+            .sum::<f64>()
             / res.points.len() as f64;
-        r.num("particle_steps_per_s", "particle-steps per second (mean)", ps, "1/s");
+        r.num(
+            "particle_steps_per_s",
+            "particle-steps per second (mean)",
+            ps,
+            "1/s",
+        );
     }
     r.num("run_time_s", "run time", run_time_s, "s");
     r.line(

@@ -3,5 +3,6 @@
 //! turn simulated signals into bench-like traces (sample rate, noise, quantisation).
 //! Rigs never compute their own results except through the [`crate::signal`] analysers.
 
+pub mod container;
 pub mod scene;
 pub mod sensors;

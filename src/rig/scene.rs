@@ -77,6 +77,7 @@ pub fn run_file(path: &Path, opts: &RunOptions) -> Result<Report> {
                   // Each virtual experiment adds its arm here.
     #[allow(clippy::match_single_binding)]
     match kind.as_str() {
+        "container" => crate::rig::container::run_scene(path, &text, opts),
         other => Err(
             InputError::new(path, format!("unknown scene kind '{other}'"))
                 .field("kind")
