@@ -73,11 +73,11 @@ pub fn run_file(path: &Path, opts: &RunOptions) -> Result<Report> {
             .into())
         }
     };
-    let _ = opts; // used by the experiments' arms
-                  // Each virtual experiment adds its arm here.
-    #[allow(clippy::match_single_binding)]
+    // Each virtual experiment adds its arm here.
     match kind.as_str() {
         "container" => crate::rig::container::run_scene(path, &text, opts),
+        "lowamp" => crate::lowamp::scene::run(path, &text, opts),
+        "drop-test" => crate::rig::drop::run_scene(path, &text, opts),
         other => Err(
             InputError::new(path, format!("unknown scene kind '{other}'"))
                 .field("kind")
