@@ -2,6 +2,9 @@
 //! (Table 3.1, Appendix C) with their best E_0, the nomogram example of section 3.3.2 and
 //! the Kelvin–Voigt equivalent (eq 6-18, 6-24).
 
+// Reference values are pasted with the full 17 digits the reference script prints.
+#![allow(clippy::excessive_precision)]
+
 use grainrig::material::analysis::{fit_material, MasterOptions, TermChoice};
 use grainrig::material::artefacts::{detect, ArtefactRule};
 use grainrig::material::dmta::DmtaData;

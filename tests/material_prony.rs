@@ -2,6 +2,9 @@
 //! references: numpy values from fixtures/material/reference_values.py, and exact
 //! round-trips of known series.
 
+// Reference values are pasted with the full 17 digits the reference script prints.
+#![allow(clippy::excessive_precision)]
+
 use grainrig::material::fit::{fit_prony, tau_grid, FitData, PronyFitOptions};
 use grainrig::material::prony::{read_relative_terms, PronySeries, PronyTerm};
 use std::path::Path;
