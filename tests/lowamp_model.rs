@@ -12,8 +12,23 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The rig as shipped (material fitted to the DMTA data by grainrig::material).
 fn study() -> LowampStudy {
     LowampStudy::from_file(&root().join("rigs/lowamp-horizontal.toml")).unwrap()
+}
+
+/// The rig with the thesis's Table 3.1 Prony series (E_0 from scripts/e0_from_dmta.py) in
+/// place of the fitted material — the inputs of fixtures/lowamp/scripts/modal_reference.py.
+fn prony_study() -> LowampStudy {
+    let path = root().join("rigs/lowamp-horizontal.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let start = text.find("[material]").unwrap();
+    let end = text.find("[walton]").unwrap();
+    let material = "[material]\nmodel = \"prony\"\n\
+        prony = \"../fixtures/lowamp/prony_table_3_1_20c.csv\"\n\
+        e0_pa = 3.21501099933404207e9\nreference_temperature_c = 20.0\ntemperature_c = 20.0\n\n";
+    let text = format!("{}{}{}", &text[..start], material, &text[end..]);
+    LowampStudy::from_text(&path, &text).unwrap()
 }
 
 fn model(
@@ -31,7 +46,7 @@ fn model(
 /// run on the same mode set, Prony series, E0 and box.
 #[test]
 fn full_model_matches_independent_numpy() {
-    let s = study();
+    let s = prony_study();
     let m = model(&s);
     let e_eff = s
         .solid(s.material.as_ref())
@@ -60,17 +75,18 @@ fn full_model_matches_independent_numpy() {
 }
 
 /// Thesis section 4.2.1 / Figure 4.3: E_eff = 88.26 kPa, c ≈ 11 m/s, λ = 110 mm at 100 Hz.
-/// With the DMTA-calibrated Prony material at 20 °C, φ = 0.60, n = 6 and the Janssen mean
-/// pressure the model gives 86.35 kPa (−2.2 %), 11.09 m/s, 0.111 m — asserted at that achieved
-/// level. With E' = 4.58 MPa at 100 Hz (the value these inputs need) 88.26 kPa follows exactly.
+/// With the material fitted to the DMTA data at 20 °C (E' = 4.73 MPa at 100 Hz), φ = 0.60,
+/// n = 6 and the Janssen mean pressure the model gives 90.06 kPa (+2.0 %), 11.33 m/s,
+/// 0.113 m — asserted at that achieved level. With E' = 4.59 MPa at 100 Hz (the value these
+/// inputs need; 21.7 °C on the fitted master curve) 88.26 kPa follows exactly.
 #[test]
 fn thesis_wave_speed_and_modulus() {
     let s = study();
     let med = s.solid(s.material.as_ref()).medium_at(100.0);
     assert!((med.density_kg_m3 - 702.0).abs() < 1e-9);
     assert!((med.youngs_modulus_pa / THESIS_EFFECTIVE_MODULUS_PA - 1.0).abs() < 0.025);
-    assert!((med.wave_speed_m_s / 11.0 - 1.0).abs() < 0.015);
-    assert!((med.wavelength_m(100.0) / 0.110 - 1.0).abs() < 0.015);
+    assert!((med.wave_speed_m_s / 11.0 - 1.0).abs() < 0.035);
+    assert!((med.wavelength_m(100.0) / 0.110 - 1.0).abs() < 0.035);
     // The inverse: the grain modulus that reproduces 88.26 kPa with these inputs, and the
     // thesis's own wave speed √(88.26e3/702) = 11.2128 m/s (rounded "about 11" in the text).
     let e = s.inputs.grain_modulus_for(THESIS_EFFECTIVE_MODULUS_PA);

@@ -161,6 +161,15 @@ pub struct MaterialSpec {
     pub reference_temperature_c: Option<f64>,
     /// Saved material model for `model = "material_file"`.
     pub file: Option<String>,
+    /// DMTA isotherms (temperature_c, frequency_hz, storage_modulus_pa, tan_delta) for
+    /// `model = "dmta"`: master curve, artefact rejection and Prony fit by
+    /// [`crate::material::analysis::fit_material`].
+    pub dmta: Option<String>,
+    /// Shift law of the `dmta` master curve: `"given_wlf"` (the thesis's C1 = 8.99,
+    /// C2 = 97.30 K, T0 = −30 °C; default), `"fitted_wlf"` or `"fitted"` (per isotherm).
+    pub shift: Option<String>,
+    /// Prony terms of the `dmta` fit (default 20, as the thesis).
+    pub terms: Option<usize>,
 }
 
 /// `[walton]`.
@@ -327,6 +336,8 @@ pub struct LowampStudy {
     pub material: Box<dyn Viscoelastic + Send + Sync>,
     /// Human description of the material.
     pub material_desc: String,
+    /// Quality of the material fit, when the scene fitted one (`model = "dmta"`).
+    pub material_fit: Option<String>,
     /// The temperature-dependent model behind the material and its temperature (°C), if any.
     pub temperature_model: Option<(crate::material::model::MaterialModel, f64)>,
     /// The mode set (after count and density scaling).
@@ -567,6 +578,7 @@ impl LowampStudy {
         // material
         let m = &scene.material;
         let mut temperature_model = None;
+        let mut fit_note: Option<String> = None;
         let (material, material_desc): (Box<dyn Viscoelastic + Send + Sync>, String) =
             match m.model.as_str() {
                 "constant" => {
@@ -617,7 +629,7 @@ impl LowampStudy {
                     let tab = TabulatedMaterial::from_csv(&tp)?;
                     (Box::new(tab), format!("table {}", tp.display()))
                 }
-                "prony" | "material_file" => {
+                "prony" | "material_file" | "dmta" => {
                     let t_c = m.temperature_c.ok_or_else(|| {
                         err(
                             "material",
@@ -625,7 +637,55 @@ impl LowampStudy {
                             format!("a {} material needs `temperature_c`", m.model),
                         )
                     })?;
-                    let model = if m.model == "prony" {
+                    let model = if m.model == "dmta" {
+                        use crate::material::analysis::{
+                            fit_material, MasterOptions, ShiftChoice, TermChoice,
+                        };
+                        let Some(d) = &m.dmta else {
+                            return Err(err(
+                                "material",
+                                "dmta",
+                                "a dmta material needs `dmta = \"isotherms.csv\"`".into(),
+                            ));
+                        };
+                        let shift = match m.shift.as_deref().unwrap_or("given_wlf") {
+                            "given_wlf" => ShiftChoice::GivenWlf,
+                            "fitted_wlf" => ShiftChoice::FittedWlf,
+                            "fitted" => ShiftChoice::Fitted,
+                            o => {
+                                return Err(err(
+                                    "material",
+                                    "shift",
+                                    format!("unknown shift '{o}' (use \"given_wlf\", \"fitted_wlf\" or \"fitted\")"),
+                                ))
+                            }
+                        };
+                        let terms = m.terms.unwrap_or(20);
+                        if terms == 0 {
+                            return Err(err("material", "terms", "must be at least 1".into()));
+                        }
+                        let data = crate::material::dmta::DmtaData::read_csv(&resolve(path, d))?;
+                        let opts = MasterOptions {
+                            reference_temperature_c: m.reference_temperature_c.unwrap_or(t_c),
+                            shift,
+                            ..MasterOptions::default()
+                        };
+                        let fit = fit_material(
+                            &data,
+                            &opts,
+                            TermChoice::Fixed(terms),
+                            &crate::material::fit::PronyFitOptions::default(),
+                        )?;
+                        fit_note = Some(format!(
+                            "{} Prony terms fitted to {} points ({} excluded as artefacts): RMS log10 E' {:.4}, RMS tan δ {:.4}",
+                            fit.fit.terms,
+                            fit.fit.errors.points,
+                            fit.analysis.artefacts.excluded_count(),
+                            fit.fit.errors.rms_log10_storage,
+                            fit.fit.errors.rms_tan_delta
+                        ));
+                        fit.model
+                    } else if m.model == "prony" {
                         let Some(pr) = &m.prony else {
                             return Err(err(
                                 "material",
@@ -671,7 +731,14 @@ impl LowampStudy {
                             model.prony.e0(),
                             model.reference_temperature_c
                         ),
-                        (_, Some(f)) => format!("material model {f} at {t_c} °C"),
+                        (_, Some(f)) if m.model == "material_file" => {
+                            format!("material model {f} at {t_c} °C")
+                        }
+                        _ if m.model == "dmta" => format!(
+                            "DMTA {} master curve + Prony fit (ref {} °C), at {t_c} °C",
+                            m.dmta.as_deref().unwrap_or(""),
+                            model.reference_temperature_c
+                        ),
                         _ => format!("material model at {t_c} °C"),
                     };
                     temperature_model = Some((model.clone(), t_c));
@@ -683,7 +750,7 @@ impl LowampStudy {
                     return Err(err(
                         "material",
                         "model",
-                        format!("unknown material model '{other}' (use \"constant\", \"table\", \"prony\" or \"material_file\")"),
+                        format!("unknown material model '{other}' (use \"constant\", \"table\", \"prony\", \"material_file\" or \"dmta\")"),
                     ))
                 }
             };
@@ -796,6 +863,7 @@ impl LowampStudy {
             material,
             material_desc,
             temperature_model,
+            material_fit: fit_note,
             modes,
             modal_options,
             frequencies_hz,
@@ -991,6 +1059,9 @@ impl LowampStudy {
         );
         let phi = self.inputs.packing.packing_fraction;
         rep.text("material", "particle material", self.material_desc.clone());
+        if let Some(n) = &self.material_fit {
+            rep.text("material_fit", "material fit", n.clone());
+        }
         rep.num("packing_fraction", "packing fraction φ", phi, "")
             .note_last(format!(
                 "default 0.64; thesis ρ_eff = 702 kg/m³ ⇒ φ = {:.4}",
