@@ -205,6 +205,7 @@ pub struct World {
     /// Box walls.
     pub walls: Vec<Wall>,
     escape: Vec<Wall>,
+    wall_escape: Vec<bool>,
     /// Stored wall-contact shear force per (particle, wall), index `i * walls.len() + w`.
     pub wall_fs: Vec<V3>,
     wall_sliding: Vec<bool>,
@@ -325,8 +326,14 @@ impl World {
             pp: spec.pp,
             pw: spec.pw,
             options: spec.options,
-            walls: spec.walls,
-            escape: spec.escape,
+            walls: spec.walls.clone(),
+            wall_escape: spec.walls.iter().map(|w| spec.escape.contains(w)).collect(),
+            escape: spec
+                .escape
+                .iter()
+                .filter(|e| !spec.walls.contains(e))
+                .cloned()
+                .collect(),
             wall_fs: vec![V3::zeros(); n * nw],
             wall_sliding: vec![false; n * nw],
             box_x: V3::zeros(),
@@ -372,6 +379,15 @@ impl World {
     pub fn set_box(&mut self, x_now: V3, x_prev: V3) {
         self.box_x = x_now;
         self.box_x_prev = x_prev;
+    }
+
+    /// Move every particle (and the box) by `dx`: the same bed, shifted.
+    pub fn translate(&mut self, dx: V3) {
+        for p in self.pos.iter_mut().chain(self.ref_pos.iter_mut()) {
+            *p += dx;
+        }
+        self.box_x += dx;
+        self.box_x_prev += dx;
     }
 
     /// Set a particle's radius (packing growth); the neighbour list accounts for it.
@@ -685,6 +701,16 @@ impl World {
                     let dw = wall.normal.dot(&rel) - wall.offset;
                     let k = i * nw + w;
                     let r = self.radius[i];
+                    if dw < 0.0 && self.wall_escape[w] {
+                        return Err(sim_err(
+                            t,
+                            Some(i),
+                            format!(
+                                "particle {i} left the box during {} (its centre passed through wall {w}; centre at ({:.4}, {:.4}, {:.4}) m in the box frame)",
+                                self.phase, rel.x, rel.y, rel.z
+                            ),
+                        ));
+                    }
                     if dw >= r || dw.is_nan() {
                         if self.wall_fs[k] != V3::zeros() || self.wall_sliding[k] {
                             self.wall_fs[k] = V3::zeros();

@@ -75,6 +75,7 @@ pub fn run_file(path: &Path, opts: &RunOptions) -> Result<Report> {
     };
     // Each virtual experiment adds its arm here.
     match kind.as_str() {
+        "container" => crate::rig::container::run_scene(path, &text, opts),
         "lowamp" => crate::lowamp::scene::run(path, &text, opts),
         "drop-test" => crate::rig::drop::run_scene(path, &text, opts),
         other => Err(
