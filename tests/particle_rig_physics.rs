@@ -168,9 +168,23 @@ fn trace_is_written_in_the_bench_format() {
     assert_eq!(j["cycles"].as_f64(), Some(10.0));
     assert!(dir.path().join("plots/rig-loop.png").exists());
     assert!(dir.path().join("plots/rig-force-terms.png").exists());
-    // and the analyser reading the file back agrees with the in-memory result
+    // the bench reader accepts the file, and the loop analyser on it gives the report's
+    // numbers (the trace is written at full precision)
+    let t = grainrig::signal::trace::read_csv(
+        &dir.path().join("out/rig.csv"),
+        &grainrig::signal::trace::ReadOptions::default(),
+    )
+    .unwrap();
+    let s = ParticleRigScene::from_toml_str(Path::new("rig.toml"), BASE).unwrap();
+    let sim = grainrig::rig::particle::simulate(&s, &s.sensors, 1).unwrap();
+    let o = grainrig::rig::particle::loop_options(&s, &sim.given);
+    let r = grainrig::signal::hysteresis::analyse_trace(&t, Path::new("rig.csv"), &o).unwrap();
     let j = rep.to_json();
-    assert!(j["stiffness_per_particle_n_per_m"].as_f64().is_some());
+    assert_eq!(
+        j["stiffness_per_particle_n_per_m"].as_f64(),
+        Some(r.stiffness_per_particle_n_per_m)
+    );
+    assert_eq!(j["loss_factor"].as_f64(), Some(r.loss_factor.mean));
 }
 
 #[test]

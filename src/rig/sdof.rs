@@ -843,10 +843,10 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
             written.push(pth);
         }
         if let Some(pp) = opts.plot_path(&format!("{stem}-energy-map")) {
-            let z: Vec<Vec<f64>> = map
-                .cells
-                .iter()
-                .map(|r| r.iter().map(|c| c.energy_per_cycle_j).collect())
+            // As in Figure 8.7: loss factor across, friction coefficient up ("the upper part
+            // of the contour plot" is high μ), so z[j][i] = cell (μ_i, η_j).
+            let z: Vec<Vec<f64>> = (0..map.etas.len())
+                .map(|j| map.cells.iter().map(|r| r[j].energy_per_cycle_j).collect())
                 .collect();
             crate::plot::heat_map(
                 &pp,
@@ -856,12 +856,12 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
                         crate::report::fmt_num(emin),
                         crate::report::fmt_num(emax)
                     ),
-                    x_label: "friction coefficient μ".into(),
-                    y_label: "loss factor η".into(),
+                    x_label: "loss factor η".into(),
+                    y_label: "friction coefficient μ".into(),
                     ..Default::default()
                 },
-                &map.mus,
                 &map.etas,
+                &map.mus,
                 &z,
             )?;
             written.push(pp);
