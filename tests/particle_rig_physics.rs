@@ -233,3 +233,23 @@ fn bad_scenes_name_the_file_and_field() {
     .to_string();
     assert!(e.contains("line") && e.contains("bogus_key"), "{e}");
 }
+
+/// An amplitude beyond the pre-compression opens the contacts (force clipped at zero): the
+/// report says so, and the stiffness is no longer the one given (the loop is not linear).
+#[test]
+fn opening_contacts_are_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("big.toml");
+    std::fs::write(
+        &scene,
+        BASE.replace("plate_amplitude_m = 7e-5", "plate_amplitude_m = 7e-4"),
+    )
+    .unwrap();
+    let rep = grainrig::rig::scene::run_file(&scene, &Default::default()).unwrap();
+    let j = rep.to_json();
+    let notes = j["notes"].as_array().unwrap();
+    assert!(notes
+        .iter()
+        .any(|n| n.as_str().unwrap().contains("opens the contacts")));
+    assert!(j["stiffness_error_fraction"].as_f64().unwrap().abs() > 0.01);
+}

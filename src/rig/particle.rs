@@ -1489,6 +1489,18 @@ fn report(scene: &ParticleRigScene, rr: &RigRun, written: &[PathBuf]) -> Report 
         rr.main.rig.dt_s,
         "s",
     );
+    // Kelvin–Voigt force k z + c ż turns tensile (and is clamped: contacts open) once the
+    // amplitude exceeds z0 / √(1 + η²); the loop is then no longer linear.
+    let x = r.displacement_amplitude_m;
+    if x * (1.0 + g.loss_factor * g.loss_factor).sqrt() >= scene.rig.precompression_m {
+        rep.line(format!(
+            "warning: amplitude {} m with η = {} opens the contacts at pre-compression {} m; \
+             the specimen force is clipped at zero and the loop is not linear",
+            crate::report::fmt_num(x),
+            g.loss_factor,
+            scene.rig.precompression_m
+        ));
+    }
     rep.num("run_time_s", "run time (3 runs)", rr.run_time_s, "s");
     if g.spheres {
         rep.line(format!(

@@ -593,13 +593,28 @@ fn grid(r: [f64; 2], n: usize) -> Vec<f64> {
 /// Compute the map in parallel (rayon). Every cell is independent and the results are
 /// collected in grid order, so the map is bit-identical on any number of threads.
 pub fn energy_map(scene: &SdofScene, map: &MapSpec, rate_factor: usize) -> Result<EnergyMap> {
+    energy_map_with(scene, map, rate_factor, &|| {})
+}
+
+/// [`energy_map`] calling `tick` once per finished cell (from worker threads, e.g. to advance
+/// a progress bar); the result does not depend on it.
+pub fn energy_map_with(
+    scene: &SdofScene,
+    map: &MapSpec,
+    rate_factor: usize,
+    tick: &(dyn Fn() + Sync),
+) -> Result<EnergyMap> {
     use rayon::prelude::*;
     let mus = grid(map.friction_coefficient, map.friction_steps);
     let etas = grid(map.loss_factor, map.loss_factor_steps);
     let ne = etas.len();
     let flat: Vec<CycleEnergy> = (0..mus.len() * ne)
         .into_par_iter()
-        .map(|idx| energy(&scene.params(mus[idx / ne], etas[idx % ne], rate_factor)).map(|e| e.0))
+        .map(|idx| {
+            let r = energy(&scene.params(mus[idx / ne], etas[idx % ne], rate_factor)).map(|e| e.0);
+            tick();
+            r
+        })
         .collect::<Result<Vec<_>>>()?;
     let cells = flat.chunks(ne).map(|c| c.to_vec()).collect();
     Ok(EnergyMap { mus, etas, cells })
@@ -739,8 +754,17 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
         rep.json("loops", serde_json::Value::Array(loops_json));
     }
     if let Some(m) = &scene.map {
-        let map = energy_map(&scene, m, 1)?;
-        let fine = energy_map(&scene, m, 2)?;
+        // a progress bar on a terminal only (both maps: the run and its 2× sample-rate check)
+        let cells = (m.friction_steps * m.loss_factor_steps) as u64;
+        let bar = if opts.progress && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            indicatif::ProgressBar::new(2 * cells)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        let tick = || bar.inc(1);
+        let map = energy_map_with(&scene, m, 1, &tick)?;
+        let fine = energy_map_with(&scene, m, 2, &tick)?;
+        bar.finish_and_clear();
         let mut emax = 0.0f64;
         let mut emin = f64::INFINITY;
         let mut err_abs = 0.0f64;
