@@ -450,6 +450,25 @@ fn master_report(r: &mut Report, a: &MasterAnalysis) {
         "fitted shifts monotone",
         a.shifts_monotone,
     );
+    if !a.shift_fit.fallback_pairs.is_empty() {
+        let names: Vec<String> = a
+            .shift_fit
+            .fallback_pairs
+            .iter()
+            .map(|&i| {
+                format!(
+                    "{:.1}/{:.1} °C",
+                    kelvin_to_celsius(a.shift_fit.table.temperatures_k[i]),
+                    kelvin_to_celsius(a.shift_fit.table.temperatures_k[i + 1])
+                )
+            })
+            .collect();
+        r.line(format!(
+            "isotherm pairs without enough overlap, shifted by the given WLF instead: {}",
+            names.join(", ")
+        ));
+    }
+    r.json("shift_fallback_pairs", json!(a.shift_fit.fallback_pairs));
     for (key, label, c) in [
         ("fitted_shifts", "fitted shifts", &a.collapse_fitted),
         ("fitted_wlf", "fitted WLF", &a.collapse_fitted_wlf),
@@ -803,7 +822,7 @@ fn fit(a: FitArgs) -> anyhow::Result<()> {
             json!(auto
                 .tried
                 .iter()
-                .map(|t| json!({"terms": t.0, "rms_log10_storage_decades": t.1, "rms_tan_delta": t.2}))
+                .map(|t| json!({"terms": t.0, "rms_log10_storage_decades": t.1, "rms_tan_delta": t.2, "fit_time_s": t.3}))
                 .collect::<Vec<_>>()),
         );
     }

@@ -133,6 +133,7 @@ pub fn analyse_master(data: &DmtaData, opts: &MasterOptions) -> Result<MasterAna
     let t_ref = celsius_to_kelvin(opts.reference_temperature_c);
     let sf_opts = ShiftFitOptions {
         vertical_shift: opts.vertical_shift,
+        fallback_wlf: opts.shift_fit.fallback_wlf.or(Some(opts.given_wlf)),
         ..opts.shift_fit
     };
     let first = artefacts::detect(data, &opts.rule, None, t_ref)?;
@@ -265,6 +266,10 @@ pub fn fit_material(
         shift: analysis.law.clone(),
         prony: fit.series.clone(),
         valid_reduced_frequency_hz: analysis.curve.reduced_frequency_range_hz(),
+        valid_temperature_c: {
+            let (a, b) = data.temperature_range_k();
+            Some((kelvin_to_celsius(a), kelvin_to_celsius(b)))
+        },
         fit_rms_log10_storage: Some(fit.errors.rms_log10_storage),
         fit_rms_tan_delta: Some(fit.errors.rms_tan_delta),
     };

@@ -296,8 +296,9 @@ pub struct AutoFit {
     pub fit: PronyFit,
     /// Whether the targets were met.
     pub met: bool,
-    /// (N, RMS log10 E', RMS tan δ) for each N tried.
-    pub tried: Vec<(usize, f64, f64)>,
+    /// (N, RMS log10 E', RMS tan δ, fit run time in s) for each N tried — the
+    /// error-against-run-time record of the number of Prony terms.
+    pub tried: Vec<(usize, f64, f64, f64)>,
 }
 
 /// The fewest terms (from 1 up to `max_terms`) whose fit meets both RMS targets
@@ -317,6 +318,7 @@ pub fn fit_prony_auto(
     let mut tried = Vec::new();
     let mut best: Option<(f64, PronyFit)> = None;
     for n in 1..=max_terms {
+        let clock = std::time::Instant::now();
         let fit = fit_prony(
             data,
             &PronyFitOptions {
@@ -325,7 +327,12 @@ pub fn fit_prony_auto(
             },
         )?;
         let e = fit.errors;
-        tried.push((n, e.rms_log10_storage, e.rms_tan_delta));
+        tried.push((
+            n,
+            e.rms_log10_storage,
+            e.rms_tan_delta,
+            clock.elapsed().as_secs_f64(),
+        ));
         let score =
             (e.rms_log10_storage / target_log10_storage).max(e.rms_tan_delta / target_tan_delta);
         if score <= 1.0 {

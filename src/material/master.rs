@@ -268,6 +268,10 @@ pub struct ShiftFitOptions {
     pub min_residuals: usize,
     /// Apply the vertical shift (eq 3-16) before overlapping.
     pub vertical_shift: bool,
+    /// For a pair of isotherms that cannot be overlapped (too few points in common), use
+    /// this law's pairwise shift instead of failing; such pairs are listed in
+    /// [`ShiftFit::fallback_pairs`].
+    pub fallback_wlf: Option<Wlf>,
 }
 
 impl Default for ShiftFitOptions {
@@ -277,6 +281,7 @@ impl Default for ShiftFitOptions {
             monotone: true,
             min_residuals: 4,
             vertical_shift: true,
+            fallback_wlf: None,
         }
     }
 }
@@ -288,8 +293,10 @@ pub struct ShiftFit {
     pub table: ShiftTable,
     /// Pairwise shifts Δ_i = log10 a(T_{i+1}) − log10 a(T_i).
     pub pair_shifts: Vec<f64>,
-    /// RMS misfit (objective, decades) of each pair at its optimum.
+    /// RMS misfit (objective, decades) of each pair at its optimum (NaN for fallbacks).
     pub pair_misfits: Vec<f64>,
+    /// Pairs (index of the colder isotherm) whose shift came from the fallback law.
+    pub fallback_pairs: Vec<usize>,
 }
 
 fn pair_objective(a: &Curve, b: &Curve, delta: f64, w: f64, min_res: usize) -> f64 {
@@ -337,6 +344,7 @@ pub fn fit_shifts(data: &DmtaData, excluded: &[bool], opts: &ShiftFitOptions) ->
     let cs = curves(data, excluded, opts.vertical_shift, t_ref);
     let mut pair_shifts = Vec::new();
     let mut pair_misfits = Vec::new();
+    let mut fallback_pairs = Vec::new();
     for i in 0..cs.len() - 1 {
         let (a, b) = (&cs[i], &cs[i + 1]);
         if a.x.len() < 2 || b.x.len() < 2 {
@@ -353,26 +361,49 @@ pub fn fit_shifts(data: &DmtaData, excluded: &[bool], opts: &ShiftFitOptions) ->
         } else {
             a.x[a.x.len() - 1] - b.x[0]
         };
+        // Short isotherms cannot supply many residuals; never ask for more than they hold.
+        let min_res = opts.min_residuals.min(a.x.len() + b.x.len() - 1).max(2);
         // Grid, then golden refinement around the best grid node.
         let steps = (((hi - lo) / 0.01).ceil() as usize).max(2);
         let h = (hi - lo) / steps as f64;
         let mut best = (f64::INFINITY, hi);
+        let mut feasible_lo = f64::INFINITY;
         for k in 0..=steps {
             let d = lo + h * k as f64;
-            let f = pair_objective(a, b, d, opts.tan_delta_weight, opts.min_residuals);
+            let f = pair_objective(a, b, d, opts.tan_delta_weight, min_res);
+            if f.is_finite() {
+                feasible_lo = feasible_lo.min(d);
+            }
             if f < best.0 {
                 best = (f, d);
             }
         }
-        if !best.0.is_finite() {
-            return Err(Error::Invalid(format!(
-                "isotherms at {:.2} °C and {:.2} °C cannot be overlapped (too few points in common)",
-                crate::material::tts::kelvin_to_celsius(data.isotherms[i].temperature_k),
-                crate::material::tts::kelvin_to_celsius(data.isotherms[i + 1].temperature_k)
-            )));
+        // An optimum at the smallest overlap that still has enough points means the true
+        // shift lies beyond what the data can reach: no real overlap.
+        let at_edge = best.1 <= feasible_lo + 2.0 * h;
+        if !best.0.is_finite() || at_edge {
+            let (ta, tb) = (
+                data.isotherms[i].temperature_k,
+                data.isotherms[i + 1].temperature_k,
+            );
+            match &opts.fallback_wlf {
+                Some(w) => {
+                    pair_shifts.push(w.log10_shift_t0(tb)? - w.log10_shift_t0(ta)?);
+                    pair_misfits.push(f64::NAN);
+                    fallback_pairs.push(i);
+                    continue;
+                }
+                None => {
+                    return Err(Error::Invalid(format!(
+                        "isotherms at {:.2} °C and {:.2} °C cannot be overlapped (too few points in common); use a WLF shift instead",
+                        crate::material::tts::kelvin_to_celsius(ta),
+                        crate::material::tts::kelvin_to_celsius(tb)
+                    )))
+                }
+            }
         }
         let (l, r) = ((best.1 - h).max(lo), (best.1 + h).min(hi));
-        let mut f = |d: f64| pair_objective(a, b, d, opts.tan_delta_weight, opts.min_residuals);
+        let mut f = |d: f64| pair_objective(a, b, d, opts.tan_delta_weight, min_res);
         let d = golden(&mut f, l, r, 1e-6);
         let (fd, d) = if f(d) <= best.0 {
             (f(d), d)
@@ -392,6 +423,7 @@ pub fn fit_shifts(data: &DmtaData, excluded: &[bool], opts: &ShiftFitOptions) ->
         table: ShiftTable::new(temps, cum)?,
         pair_shifts,
         pair_misfits,
+        fallback_pairs,
     })
 }
 
@@ -555,6 +587,36 @@ mod tests {
         assert!((w.wlf.c2_k - 80.0).abs() < 5.0, "C2 {}", w.wlf.c2_k);
         let m = overlap_misfit(&d, &ex, &ShiftLaw::Wlf(wlf), 273.15, true).unwrap();
         assert!(m.rms_log10_storage < 0.01, "{m:?}");
+    }
+
+    #[test]
+    fn non_overlapping_pair_falls_back_to_wlf_or_errors() {
+        let wlf = Wlf::new(10.0, 80.0, 253.15).unwrap();
+        let full = synthetic(&wlf);
+        // Keep only the coldest and the warmest isotherm: 55 K apart, many decades of shift,
+        // no common reduced frequencies.
+        let pts: Vec<_> = full
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.temperature_k < 244.0 || p.temperature_k > 297.0)
+            .collect();
+        let d = DmtaData::from_points(pts, Path::new("<t>")).unwrap();
+        let ex = vec![false; d.len()];
+        let e = fit_shifts(&d, &ex, &ShiftFitOptions::default()).unwrap_err();
+        assert!(e.to_string().contains("cannot be overlapped"), "{e}");
+        let f = fit_shifts(
+            &d,
+            &ex,
+            &ShiftFitOptions {
+                fallback_wlf: Some(wlf),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(f.fallback_pairs, vec![0]);
+        let want = wlf.log10_shift_t0(298.15).unwrap() - wlf.log10_shift_t0(243.15).unwrap();
+        assert!((f.pair_shifts[0] - want).abs() < 1e-12);
     }
 
     #[test]

@@ -36,6 +36,10 @@ pub struct MaterialModel {
     /// over, if known: queries outside it are flagged as extrapolated.
     #[serde(default)]
     pub valid_reduced_frequency_hz: Option<(f64, f64)>,
+    /// Temperature range (°C) of the data behind the shift law, if known: queries outside it
+    /// are flagged as extrapolated.
+    #[serde(default)]
+    pub valid_temperature_c: Option<(f64, f64)>,
     /// RMS error of the Prony fit in log10 E' (decades) against its master curve, if known.
     #[serde(default)]
     pub fit_rms_log10_storage: Option<f64>,
@@ -57,7 +61,8 @@ pub struct MaterialPoint {
     pub reduced_frequency_hz: f64,
     /// log10 of the shift factor a(T; T_ref).
     pub log10_shift: f64,
-    /// True if the reduced frequency lies outside the fitted range.
+    /// True if the reduced frequency lies outside the fitted range, or the temperature
+    /// outside the data's.
     pub extrapolated: bool,
 }
 
@@ -86,6 +91,7 @@ impl MaterialModel {
             shift: ShiftLaw::Wlf(crate::material::tts::Wlf::blue_elastomer()),
             prony: PronySeries::from_csv(path, e0_pa)?,
             valid_reduced_frequency_hz: None,
+            valid_temperature_c: None,
             fit_rms_log10_storage: None,
             fit_rms_tan_delta: None,
         })
@@ -117,7 +123,14 @@ impl MaterialModel {
         let extrapolated = self
             .valid_reduced_frequency_hz
             .map(|(a, b)| fr < a * (1.0 - 1e-9) || fr > b * (1.0 + 1e-9))
-            .unwrap_or(false);
+            .unwrap_or(false)
+            || self
+                .valid_temperature_c
+                .map(|(a, b)| {
+                    let c = kelvin_to_celsius(t_k);
+                    c < a - 1e-9 || c > b + 1e-9
+                })
+                .unwrap_or(false);
         Ok(MaterialPoint {
             storage_modulus_pa: s * v,
             loss_modulus_pa: l * v,
@@ -218,6 +231,7 @@ mod tests {
             shift: ShiftLaw::Wlf(Wlf::blue_elastomer()),
             prony: PronySeries::from_moduli(2e6, &[(1e7, 1e-4), (1e8, 1e-6)]).unwrap(),
             valid_reduced_frequency_hz: Some((0.01, 1e9)),
+            valid_temperature_c: Some((-70.0, 70.0)),
             fit_rms_log10_storage: Some(0.02),
             fit_rms_tan_delta: None,
         }
@@ -231,6 +245,8 @@ mod tests {
         assert!((q.storage_modulus_pa - s).abs() < 1e-9 * s);
         assert!((q.loss_factor - l / s).abs() < 1e-12);
         assert!(!q.extrapolated);
+        // Outside the data's temperature range: flagged.
+        assert!(m.query(celsius_to_kelvin(90.0), 1.0).unwrap().extrapolated);
     }
 
     #[test]
