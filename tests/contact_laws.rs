@@ -30,6 +30,12 @@ fn hertz_force_at_1_4_mm_matches_sneddon_numeric() {
     // The same true-sphere (not paraboloid) profile gives 0.93 % less (scipy, same script):
     const SNEDDON_SPHERE_F_OVER_E_M2: f64 = 2.52208902653526909e-06;
     let rel = f / SNEDDON_SPHERE_F_OVER_E_M2 - 1.0;
+    println!(
+        "Hertz 15 mm sphere between plates at 1.4 mm: F/E = {f:.6e} m² (Sneddon numeric \
+         paraboloid {SNEDDON_F_OVER_E_M2:.6e}, true sphere {SNEDDON_SPHERE_F_OVER_E_M2:.6e}); \
+         F = {:.3} N at E = 3.93 MPa; thesis FE 10.00–10.26 N (E not printed)",
+        f * 3.93e6
+    );
     assert!(rel > 0.009 && rel < 0.0096, "{rel}");
     // Series check (eq 6-19): two plate contacts of tangent stiffness k in series give k/2,
     // the stiffness of the whole sphere between plates = d F / d(total approach).
@@ -54,6 +60,7 @@ fn mindlin_ratio_eq_5_17() {
         let g = e / (2.0 * (1.0 + nu));
         let ratio = initial_shear_stiffness(g, a, nu) / h.per_sphere_stiffness(d);
         let expect = 2.0 * (1.0 - nu) / (2.0 - nu); // eq 5-17, analytic
+        println!("ν = {nu}: k_s0/k_n = {ratio:.15} (eq 5-17: {expect:.15})");
         assert!((ratio - expect).abs() < 1e-13, "ν = {nu}");
         assert!((shear_to_normal_stiffness_ratio(nu) - expect).abs() < 1e-15);
     }
@@ -73,6 +80,14 @@ fn table_5_3_eq_5_19_predictions() {
     assert!((k_so - 4.12805274681698793e+04).abs() < 1e-9 * k_so);
     let k_dc_outer = dc.stiffness(3.6e6, FreeArea::OuterOnly);
     assert!((k_dc_outer - 1.99154411452143722e+04).abs() < 1e-9 * k_dc);
+    println!(
+        "Table 5.3 eq 5-19: DC3120 {:.2} N/mm (outer-only S: {:.2}; thesis 25 ± 2), \
+         Sorbothane 60 {:.2} N/mm (outer-only S: {:.2}; thesis 43.1 ± 1)",
+        k_dc / 1e3,
+        k_dc_outer / 1e3,
+        k_so / 1e3,
+        so.stiffness(0.73e6, FreeArea::OuterOnly) / 1e3
+    );
     // Honest comparison with the thesis's printed predictions (Table 5.3).
     assert!((k_so - 43.1e3).abs() < 0.06 * 43.1e3 + 1.0e3);
     assert!(

@@ -74,6 +74,9 @@ pub struct PronyHertz {
     delta_mat_m: f64,
     delta_geo_m: f64,
     force_n: f64,
+    energy_j: f64,
+    sum_h: f64,
+    e0_pa: f64,
 }
 
 /// Result of one step of the viscoelastic contact.
@@ -151,6 +154,9 @@ impl PronyHertz {
             delta_mat_m: 0.0,
             delta_geo_m: 0.0,
             force_n: 0.0,
+            energy_j: 0.0,
+            sum_h: 0.0,
+            e0_pa: e0,
         })
     }
 
@@ -166,7 +172,7 @@ impl PronyHertz {
 
     /// Instantaneous material modulus E_0 = E_∞ + ΣE_i (Pa).
     pub fn e0_pa(&self) -> f64 {
-        self.e_inf_pa + self.arms_e_pa.iter().sum::<f64>()
+        self.e0_pa
     }
 
     /// Effective radius R* (m).
@@ -192,6 +198,8 @@ impl PronyHertz {
         self.delta_mat_m = 0.0;
         self.delta_geo_m = 0.0;
         self.force_n = 0.0;
+        self.energy_j = 0.0;
+        self.sum_h = 0.0;
     }
 
     fn set_dt(&mut self, dt_s: f64) {
@@ -212,19 +220,15 @@ impl PronyHertz {
 
     /// Recoverable (glassy-unloading) energy at the current state (J); see module docs.
     pub fn recoverable_energy(&self) -> f64 {
-        let e0 = self.e0_pa();
-        let r: f64 = self
-            .arms_e_pa
-            .iter()
-            .zip(&self.h)
-            .map(|(e, h)| e * self.psi - h)
-            .sum();
+        let e0 = self.e0_pa;
+        // R = Σ(E_i ψ − h_i) = (E_0 − E_∞)ψ − Σh_i
+        let r = (e0 - self.e_inf_pa) * self.psi - self.sum_h;
         let psi0 = (r / e0).max(0.0);
         if self.psi <= psi0 {
             return 0.0;
         }
         let d = self.delta_mat_m;
-        let d0 = psi0.powf(2.0 / 3.0);
+        let d0 = (psi0 * psi0).cbrt();
         self.a_geom * (e0 * 0.4 * (d * d * d.sqrt() - d0 * d0 * d0.sqrt()) - r * (d - d0))
     }
 
@@ -244,7 +248,7 @@ impl PronyHertz {
             };
         }
         self.set_dt(dt_s);
-        let u0 = self.recoverable_energy();
+        let u0 = self.energy_j;
         let f0 = self.force_n;
         let psi_old = self.psi;
         let hist: f64 = self.decay.iter().zip(&self.h).map(|(d, h)| d * h).sum();
@@ -265,14 +269,20 @@ impl PronyHertz {
             self.h[i] = self.decay[i] * self.h[i] + self.gain[i] * dpsi;
             sum_h += self.h[i];
         }
+        self.sum_h = sum_h;
         self.psi = psi_new;
-        self.delta_mat_m = psi_new.powf(2.0 / 3.0);
+        self.delta_mat_m = if touching {
+            overlap_m
+        } else {
+            (psi_new * psi_new).cbrt()
+        };
         let f = (self.a_geom * (self.e_inf_pa * psi_new + sum_h)).max(0.0);
         let f = if touching { f } else { 0.0 };
         self.force_n = f;
         let work = 0.5 * (f0 + f) * (overlap_m - self.delta_geo_m);
         self.delta_geo_m = overlap_m;
         let u1 = self.recoverable_energy();
+        self.energy_j = u1;
         ViscoStep {
             force_n: f,
             touching,
