@@ -230,3 +230,17 @@ fn bad_scenes_name_file_line_and_field() {
     assert!(e.contains("missing.csv"), "{e}");
     let _ = PronyTerm { g: 0.0, tau_s: 1.0 };
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+    /// For any impact speed and modulus scale the viscoelastic impact dissipates (rebound
+    /// below impact), and the contact's dissipated work closes the sphere's energy loss.
+    #[test]
+    fn impact_ledger_closes(v in 0.3f64..4.0, scale in 0.3f64..3.0) {
+        let d = thesis_drop("prony_table_3_1_20c.csv", 3.3025169664537544e9 * scale, v);
+        let r = d.simulate(1e-6).unwrap();
+        proptest::prop_assert!(r.rebound_velocity_m_s < r.impact_velocity_m_s);
+        proptest::prop_assert!(r.rebound_velocity_m_s > 0.0);
+        proptest::prop_assert!(r.ledger_closure() < 1e-3, "closure {}", r.ledger_closure());
+    }
+}

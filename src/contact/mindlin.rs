@@ -271,4 +271,24 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn reloading_past_the_old_extreme_rejoins_the_virgin_curve() {
+        // Masing's extended rule: after a partial unload, loading beyond the earlier
+        // excursion follows eq 5-14 again.
+        let m = Mindlin::new(1.2e6, 0.4, 1.0e-3, 0.8, 2.0).unwrap();
+        let xs = m.slip_displacement();
+        let mut s = MindlinSpring::new(m);
+        for i in 1..=100 {
+            s.step_to(0.3 * xs * i as f64 / 100.0);
+        }
+        for i in (0..100).rev() {
+            s.step_to(0.3 * xs * i as f64 / 100.0);
+        }
+        assert!(s.force() < m.force(0.3 * xs));
+        for i in 1..=200 {
+            s.step_to(0.6 * xs * i as f64 / 200.0);
+        }
+        assert!((s.force() - m.force(0.6 * xs)).abs() < 1e-12 * m.slip_force());
+    }
 }
