@@ -167,3 +167,34 @@ fn bad_scene_names_file_line_and_field() {
         .to_string();
     assert!(e.contains("stable limit"), "{e}");
 }
+
+/// The library entry for other modules: a scene struct in, results out, over a frequency
+/// list from one settled bed (a tiny bed at very low amplitude).
+#[test]
+fn library_sweep_from_a_scene_struct() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = container::ContainerScene::table_7_1(20, "horizontal", 200.0, 1e-7, dir.path());
+    s.box_.inner_size_m = [0.05, 0.05, 0.04];
+    s.packing.growth_steps = 1000;
+    s.shaking.duration_s = 0.06;
+    s.shaking.transient_s = 0.02;
+    let pts: Vec<container::ShakePoint> = [200.0, 300.0]
+        .iter()
+        .map(|&f| container::ShakePoint {
+            frequency_hz: f,
+            acceleration_amplitude_g: None,
+            displacement_amplitude_m: Some(1e-7),
+            reference_power_w: None,
+            reference_friction_fraction: None,
+        })
+        .collect();
+    let r = container::sweep(&s, &pts, &Default::default()).unwrap();
+    assert_eq!(r.len(), 2);
+    assert_eq!(r[0].frequency_hz, 200.0);
+    for p in &r {
+        assert!(p.power_w > 0.0);
+        assert!(p.input_power_w > 0.0);
+        assert!(p.rig_vs_ledger_rel_diff.is_some());
+        assert!(p.ledger_closure_rel_error < 5e-3, "{:?}", p.ledger);
+    }
+}

@@ -56,10 +56,18 @@ pub struct Pair {
     pub touching: bool,
     /// Whether it was sliding at the last step.
     pub sliding: bool,
+    /// Overlap at the last step while touching, m (0 when apart, NaN when unknown); used
+    /// for the leapfrog-consistent (staggered) spring energy ½k·δₙ₋₁·δₙ.
+    #[serde(default = "nan")]
+    pub delta_prev: f64,
     #[serde(skip)]
     cn: f64,
     #[serde(skip)]
     cs: f64,
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 impl Pair {
@@ -222,8 +230,12 @@ pub struct World {
     rotation: bool,
     /// PFC-style local damping coefficient (packing only; 0 while shaking).
     pub local_damping: f64,
-    /// The energy ledger.
+    /// The energy ledger: state at tₙ₋½ with the works through the step before (a consistent
+    /// pair, updated every step).
     pub ledger: Ledger,
+    running: Ledger,
+    ledger_pending: bool,
+    wall_delta_prev: Vec<f64>,
     /// Counters from the last step.
     pub stats: StepStats,
     /// Number of neighbour-list rebuilds.
@@ -345,6 +357,9 @@ impl World {
             rotation,
             local_damping: 0.0,
             ledger: Ledger::default(),
+            running: Ledger::default(),
+            ledger_pending: true,
+            wall_delta_prev: vec![f64::NAN; n * nw],
             stats: StepStats::default(),
             rebuilds: 0,
             force_on_box: V3::zeros(),
@@ -477,6 +492,7 @@ impl World {
                                     n: V3::zeros(),
                                     touching: false,
                                     sliding: false,
+                                    delta_prev: f64::NAN,
                                     cn,
                                     cs,
                                 });
@@ -498,6 +514,7 @@ impl World {
                 p.n = old[k].n;
                 p.touching = old[k].touching;
                 p.sliding = old[k].sliding;
+                p.delta_prev = old[k].delta_prev;
             }
         }
         self.pairs = Some(pairs);
@@ -520,6 +537,7 @@ impl World {
                     p.n = sorted[k].n;
                     p.touching = sorted[k].touching;
                     p.sliding = sorted[k].sliding;
+                    p.delta_prev = sorted[k].delta_prev;
                 }
             }
         }
@@ -578,7 +596,12 @@ impl World {
                         p.touching = false;
                         p.sliding = false;
                         p.fs = V3::zeros();
+                        if p.delta_prev > 0.0 {
+                            // the spring's last half step: ½k·δₙ₋₁·δₙ with δₙ ≤ 0
+                            spring_n += 0.5 * kn * p.delta_prev * (rsum - dist2.sqrt());
+                        }
                     }
+                    p.delta_prev = 0.0;
                     if dist2.is_nan() {
                         return Err(sim_err(
                             t,
@@ -602,7 +625,13 @@ impl World {
                     fn_tot = 0.0;
                 }
                 let f_damp_n = fn_tot - f_spring;
-                spring_n += 0.5 * kn * delta * delta;
+                let dprev = if p.delta_prev.is_nan() {
+                    delta
+                } else {
+                    p.delta_prev
+                };
+                spring_n += 0.5 * kn * delta * dprev;
+                p.delta_prev = delta;
                 stats.pp_contacts += 1;
                 stats.normal_force_sum_n += fn_tot.abs();
                 let mut fb = n * fn_tot;
@@ -642,6 +671,7 @@ impl World {
                     } else {
                         fs = V3::zeros();
                     }
+                    let fs_prev = fs;
                     fs -= ut * (ks * dt);
                     let limit = mu * f_spring;
                     let mag = fs.norm();
@@ -660,7 +690,7 @@ impl World {
                         fds = ut * (-p.cs);
                     }
                     if ks > 0.0 {
-                        spring_s += fs.norm_squared() / (2.0 * ks);
+                        spring_s += fs.dot(&fs_prev) / (2.0 * ks);
                     }
                     p.fs = fs;
                     let ft = fs + fds;
@@ -716,6 +746,11 @@ impl World {
                             self.wall_fs[k] = V3::zeros();
                             self.wall_sliding[k] = false;
                         }
+                        let prev = self.wall_delta_prev[k];
+                        if prev > 0.0 {
+                            spring_n += 0.5 * kn * prev * (r - dw);
+                        }
+                        self.wall_delta_prev[k] = 0.0;
                         continue;
                     }
                     let m = wall.normal;
@@ -729,7 +764,9 @@ impl World {
                     if clamp && fn_tot < 0.0 {
                         fn_tot = 0.0;
                     }
-                    spring_n += 0.5 * kn * delta * delta;
+                    let prev = self.wall_delta_prev[k];
+                    spring_n += 0.5 * kn * delta * if prev.is_nan() { delta } else { prev };
+                    self.wall_delta_prev[k] = delta;
                     stats.pw_contacts += 1;
                     stats.normal_force_sum_n += fn_tot.abs();
                     let mut f = m * fn_tot;
@@ -739,6 +776,7 @@ impl World {
                         let ut = u - m * un;
                         let mut fs = self.wall_fs[k];
                         fs -= m * fs.dot(&m);
+                        let fs_prev = fs;
                         fs -= ut * (ks * dt);
                         let limit = mu * f_spring;
                         let mag = fs.norm();
@@ -758,7 +796,7 @@ impl World {
                             fds = ut * (-cs);
                         }
                         if ks > 0.0 {
-                            spring_s += fs.norm_squared() / (2.0 * ks);
+                            spring_s += fs.dot(&fs_prev) / (2.0 * ks);
                         }
                         self.wall_fs[k] = fs;
                         let ft = fs + fds;
@@ -812,6 +850,8 @@ impl World {
             stats.unbalanced_force_sum_n += ub;
             stats.unbalanced_force_max_n = stats.unbalanced_force_max_n.max(ub);
             let v_old = self.vel[i];
+            ke_t += 0.5 * m * v_old.norm_squared();
+            pe -= m * g.dot(&(self.pos[i] - v_old * (0.5 * dt)));
             let mut ftot = unbalanced;
             let mut fl = V3::zeros();
             if alpha > 0.0 {
@@ -824,13 +864,12 @@ impl World {
             w_local -= fl.dot(&vbar) * dt;
             w_dn += self.f_dn[i].dot(&vbar);
             w_ds += self.f_ds[i].dot(&vbar);
-            ke_t += 0.5 * m * v_new.norm_squared();
             let x_new = self.pos[i] + v_new * dt;
-            pe -= m * g.dot(&(0.5 * (self.pos[i] + x_new)));
             self.vel[i] = v_new;
             self.pos[i] = x_new;
             if self.rotation {
                 let w_old = self.omega[i];
+                ke_r += 0.5 / self.inv_inertia[i] * w_old.norm_squared();
                 let mut tq = self.torque[i];
                 let mut tl = V3::zeros();
                 if alpha > 0.0 {
@@ -841,25 +880,31 @@ impl World {
                 let wbar = 0.5 * (w_old + w_new);
                 w_local -= tl.dot(&wbar) * dt;
                 w_ds += self.t_ds[i].dot(&wbar);
-                ke_r += 0.5 / self.inv_inertia[i] * w_new.norm_squared();
                 self.omega[i] = w_new;
             }
         }
-        let l = &mut self.ledger;
-        l.friction_j += friction;
-        l.viscous_normal_j += (wall_dn.dot(&vw_bar) - w_dn) * dt;
-        l.viscous_shear_j += (wall_ds.dot(&vw_bar) - w_ds) * dt;
-        l.local_damping_j += w_local;
-        l.wall_work_j += wall_total.dot(&vw_bar) * dt;
+        // State at tₙ₋½ (KE at vₙ₋½, PE at the mid position, staggered springs) with the works
+        // through step n − 1: the consistent pair reported as `ledger`.
+        let l = &mut self.running;
         l.kinetic_translational_j = ke_t;
         l.kinetic_rotational_j = ke_r;
         l.gravitational_j = pe;
         l.spring_normal_j = spring_n;
         l.spring_shear_j = spring_s;
+        l.time_s = t - 0.5 * dt;
+        if self.ledger_pending {
+            l.reset();
+            self.ledger_pending = false;
+        }
+        self.ledger = *l;
+        l.friction_j += friction;
+        l.viscous_normal_j += (wall_dn.dot(&vw_bar) - w_dn) * dt;
+        l.viscous_shear_j += (wall_ds.dot(&vw_bar) - w_ds) * dt;
+        l.local_damping_j += w_local;
+        l.wall_work_j += wall_total.dot(&vw_bar) * dt;
         self.box_x_prev = self.box_x;
         self.box_x = box_next;
         self.time = t + dt;
-        l.time_s = self.time;
         self.steps += 1;
         self.stats = stats;
 
@@ -938,12 +983,15 @@ impl World {
                 }
             }
         }
-        let l = &mut self.ledger;
+        let l = &mut self.running;
         l.kinetic_translational_j = ke_t;
         l.kinetic_rotational_j = if self.rotation { ke_r } else { 0.0 };
         l.gravitational_j = pe;
         l.spring_normal_j = sn;
         l.spring_shear_j = ss;
         l.reset();
+        self.ledger = *l;
+        // The next step re-takes the reference from its exact (staggered) state at tₙ₋½.
+        self.ledger_pending = true;
     }
 }

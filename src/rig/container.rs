@@ -463,6 +463,63 @@ pub struct ContainerScene {
     pub base_dir: PathBuf,
 }
 
+impl ContainerScene {
+    /// The thesis's container (Table 7.1 spheres, 180 × 120 × 40 mm open Perspex box,
+    /// prescribed motion, Δt = 1e-5 s, 0.6 s of shaking with 0.1 s transient, default
+    /// instruments) with `count` spheres shaken along `direction` ("vertical",
+    /// "horizontal"), at `frequency_hz` with displacement amplitude `amplitude_m`. The settled
+    /// bed is cached in `bed_dir` (absolute, or relative to the working directory). For
+    /// library users such as frequency sweeps: change fields, then call [`run`] or [`sweep`].
+    pub fn table_7_1(
+        count: usize,
+        direction: &str,
+        frequency_hz: f64,
+        amplitude_m: f64,
+        bed_dir: impl Into<PathBuf>,
+    ) -> Self {
+        ContainerScene {
+            kind: "container".into(),
+            title: None,
+            time_step_s: Some(1e-5),
+            gravity_m_s2: default_gravity(),
+            box_: BoxSpec {
+                inner_size_m: [0.180, 0.120, 0.040],
+                wall_thickness_m: default_wall_thickness(),
+                density_kg_per_m3: default_density(),
+                mass_kg: None,
+                lid: Lid::Open,
+                escape_height_m: default_escape(),
+            },
+            particles: ParticleSpec {
+                count,
+                diameter_m: 0.0151,
+                mass_kg: 0.00211,
+            },
+            particle_particle: PairParams::table_7_1_particle_particle(),
+            particle_wall: PairParams::table_7_1_particle_wall(),
+            contact_model: ContactOptions::default(),
+            packing: PackingOptions {
+                bed_dir: bed_dir.into(),
+                ..Default::default()
+            },
+            shaking: ShakingSpec {
+                mode: DriveMode::Prescribed,
+                direction: Direction::Named(direction.into()),
+                frequency_hz: Some(frequency_hz),
+                acceleration_amplitude_g: None,
+                displacement_amplitude_m: Some(amplitude_m),
+                points: Vec::new(),
+                duration_s: d_duration(),
+                transient_s: d_transient(),
+            },
+            rig: Some(RigSpec::default()),
+            output: None,
+            reference: None,
+            base_dir: PathBuf::from("."),
+        }
+    }
+}
+
 /// Result of one operating point.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PointResult {
@@ -477,6 +534,10 @@ pub struct PointResult {
     pub power_w: f64,
     /// 95 % uncertainty of `power_w` from the block slopes, W.
     pub power_uncertainty_w: f64,
+    /// Power delivered by the walls (slope of the ledger's wall work over the same steady
+    /// window), W: equals `power_w` once the bed has stopped releasing stored energy
+    /// (settling creep, compaction), and is what a rig can measure.
+    pub input_power_w: f64,
     /// Friction part of `power_w`, W.
     pub friction_power_w: f64,
     /// Viscous part (normal + shear), W.
@@ -522,6 +583,8 @@ pub struct PointResult {
     pub sliding_fraction: Option<f64>,
     /// DEM steps.
     pub steps: u64,
+    /// DEM time step, s.
+    pub time_step_s: f64,
     /// Particle-steps per second of the shaking phase.
     pub particle_steps_per_s: f64,
     /// Wall-clock time of the point, s.
@@ -980,6 +1043,7 @@ fn run_point_prepared(
             ("friction", &e_fric),
             ("viscous_normal", &e_vn),
             ("viscous_shear", &e_vs),
+            ("wall_work", &e_wall),
         ],
         Some(&e_tot),
         &eopts,
@@ -992,6 +1056,7 @@ fn run_point_prepared(
             .unwrap_or(f64::NAN)
     };
     let (pf, pvn, pvs) = (col("friction"), col("viscous_normal"), col("viscous_shear"));
+    let p_in = col("wall_work");
 
     // Virtual instruments and the power-flow analyser.
     let mut rig_power = None;
@@ -1078,6 +1143,7 @@ fn run_point_prepared(
         gamma: amp * w * w / G_SCENE,
         power_w: total,
         power_uncertainty_w: er.total.power_uncertainty_w,
+        input_power_w: p_in,
         friction_power_w: pf,
         viscous_power_w: pvn + pvs,
         viscous_normal_power_w: pvn,
@@ -1099,6 +1165,7 @@ fn run_point_prepared(
         coordination_number: stats.map(|s| s.coordination_number()),
         sliding_fraction: stats.map(|s| s.sliding_fraction()),
         steps: nsteps,
+        time_step_s: dt,
         particle_steps_per_s: (nsteps as f64 * world.len() as f64) / shake_s.max(1e-12),
         run_time_s: sw.seconds(),
         reference_power_w: p.reference_power_w,
@@ -1230,7 +1297,7 @@ pub fn run_scene(path: &Path, text: &str, opts: &RunOptions) -> Result<Report> {
     };
     let res = run(&s, &po)?;
     let halved = if opts.halve_dt {
-        let dt = res.points.first().map(|p| p.ledger.time_s / p.steps as f64);
+        let dt = res.points.first().map(|p| p.time_step_s);
         let dt = s.time_step_s.or(dt).unwrap_or(1e-5);
         Some(run(
             &s,
@@ -1260,7 +1327,7 @@ fn report(
     let dt = res
         .points
         .first()
-        .map(|p| p.ledger.time_s / p.steps as f64)
+        .map(|p| p.time_step_s)
         .unwrap_or(f64::NAN);
     r.num("time_step_s", "time step", dt, "s");
     r.text("lid", "box", res.lid.clone());
@@ -1332,8 +1399,14 @@ fn report(
             r.note_last(src);
         }
         r.num(
+            "input_power_w",
+            "power delivered by the walls (DEM ledger slope)",
+            p.input_power_w,
+            "W",
+        );
+        r.num(
             "friction_power_w",
-            "  friction part",
+            "  friction part of dissipation",
             p.friction_power_w,
             "W",
         );
@@ -1458,40 +1531,38 @@ fn report(
         );
     } else {
         r.line(format!(
-            "{:>8} {:>10} {:>7} {:>11} {:>11} {:>9} {:>9} {:>11} {:>9} {:>9}",
+            "{:>7} {:>9} {:>6} {:>10} {:>10} {:>10} {:>6} {:>8} {:>10} {:>7} {:>8} {:>8}",
             "f_Hz",
             "X_m",
             "Γ",
-            "P_W",
+            "P_diss_W",
+            "P_in_W",
             "ref_P_W",
             "fric",
             "ref_fric",
             "rig_P_W",
+            "rig/in",
             "closure",
             "dt_err"
         ));
         let mut rows = Vec::new();
         for (i, p) in res.points.iter().enumerate() {
             let h = halved.and_then(|h| h.points.get(i));
+            let opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or("-".into());
             r.line(format!(
-                "{:>8.1} {:>10.3e} {:>7.3} {:>11.3e} {:>11} {:>9.3} {:>9} {:>11} {:>9.2e} {:>9}",
+                "{:>7.1} {:>9.2e} {:>6.3} {:>10.3e} {:>10.3e} {:>10} {:>6.3} {:>8} {:>10} {:>7} {:>8.1e} {:>8}",
                 p.frequency_hz,
                 p.amplitude_m,
                 p.gamma,
                 p.power_w,
-                p.reference_power_w
-                    .map(|v| format!("{v:.3e}"))
-                    .unwrap_or("-".into()),
+                p.input_power_w,
+                opt(p.reference_power_w, &|v| format!("{v:.3e}")),
                 p.friction_fraction,
-                p.reference_friction_fraction
-                    .map(|v| format!("{v:.2}"))
-                    .unwrap_or("-".into()),
-                p.rig_power_w
-                    .map(|v| format!("{v:.3e}"))
-                    .unwrap_or("-".into()),
+                opt(p.reference_friction_fraction, &|v| format!("{v:.2}")),
+                opt(p.rig_power_w, &|v| format!("{v:.3e}")),
+                opt(p.rig_vs_ledger_rel_diff, &|v| format!("{:.3}", 1.0 + v)),
                 p.ledger_closure_rel_error,
-                h.map(|h| format!("{:.1e}", (h.power_w - p.power_w).abs()))
-                    .unwrap_or("-".into()),
+                opt(h.map(|h| (h.power_w - p.power_w).abs()), &|v| format!("{v:.1e}")),
             ));
             let mut v = serde_json::to_value(p).unwrap_or(serde_json::Value::Null);
             if let (Some(h), Some(obj)) = (h, v.as_object_mut()) {
@@ -1530,7 +1601,10 @@ fn report(
     r.num("run_time_s", "run time", run_time_s, "s");
     r.line(
         "DEM power = slope of cumulative dissipated energy after the transient (thesis 6.3, 7.2); \
-         error estimates: ledger closure always, time-step halving with --halve-dt.",
+         P_in = slope of the walls' work on the bed (what a rig can measure; below P_diss \
+         while the bed still releases stored energy); rig = power-flow analyser on the \
+         virtual traces; error estimates: ledger closure always, time-step halving with \
+         --halve-dt.",
     );
     r
 }
