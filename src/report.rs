@@ -141,14 +141,18 @@ impl Report {
 
     /// Print to stdout: JSON (one object) if `as_json`, else the table.
     pub fn emit(&self, as_json: bool) {
-        if as_json {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&self.to_json()).unwrap_or_else(|_| "{}".into())
-            );
+        use std::io::Write;
+        let text = if as_json {
+            let mut j =
+                serde_json::to_string_pretty(&self.to_json()).unwrap_or_else(|_| "{}".into());
+            j.push('\n');
+            j
         } else {
-            print!("{}", self.to_table());
-        }
+            self.to_table()
+        };
+        // A closed pipe (`grainrig … | head`) is not an error worth a panic: stop quietly.
+        let mut out = std::io::stdout().lock();
+        let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
     }
 }
 
