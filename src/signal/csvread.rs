@@ -316,7 +316,8 @@ impl TimeCheck {
                     file,
                     format!(
                         "uneven time step: {:e} s here, {:e} s at the start (tolerance {} %); \
-                         traces must be uniformly sampled",
+                         traces must be uniformly sampled (times printed with few digits: \
+                         raise the time-step tolerance)",
                         d,
                         self.step,
                         self.tol * 100.0

@@ -580,7 +580,7 @@ pub fn analyse(
     };
 
     let welch = if opts.welch {
-        Some(welch_estimate(fs_hz, fu, mu, &tones, opts))
+        Some(welch_estimate(fs_hz, fu, mu, &tones, &cal_phase, opts))
     } else {
         None
     };
@@ -609,6 +609,7 @@ fn welch_estimate(
     force: &[f64],
     motion: &[f64],
     tones: &[f64],
+    cal_phase: &[f64],
     opts: &PowerOptions,
 ) -> WelchEstimate {
     let n = force.len();
@@ -632,14 +633,17 @@ fn welch_estimate(
     let df = fs_hz / seg as f64;
     // G_FM → G_FV: conj(F)·V = conj(F)·M converted with the tone's ω (band sums) or the
     // bin's ω (all bins).
+    // Calibration: F → F·e^{−jδ} turns conj(F)·V into conj(F)·V·e^{jδ}.
     let tone_power: Vec<f64> = tones
         .iter()
-        .map(|&f| {
+        .zip(cal_phase)
+        .map(|(&f, &d)| {
             let kc = (f / df).round() as isize;
             let omega = 2.0 * PI * f;
+            let rot = Complex64::from_polar(1.0, d);
             (kc - 3..=kc + 3)
                 .filter(|&k| k >= 1 && (k as usize) < g.len())
-                .map(|k| opts.motion.to_velocity(g[k as usize], omega).re * df)
+                .map(|k| (opts.motion.to_velocity(g[k as usize], omega) * rot).re * df)
                 .sum()
         })
         .collect();
@@ -648,7 +652,13 @@ fn welch_estimate(
         .iter()
         .zip(&g)
         .filter(|(f, _)| **f >= 0.5 * fmin && **f > 0.0)
-        .map(|(f, c)| opts.motion.to_velocity(*c, 2.0 * PI * f).re * df)
+        .map(|(f, c)| {
+            let d = opts
+                .calibration
+                .as_ref()
+                .map_or(0.0, |cal| cal.phase_at(*f).0);
+            (opts.motion.to_velocity(*c, 2.0 * PI * f) * Complex64::from_polar(1.0, d)).re * df
+        })
         .sum();
     // G is one-sided: ∫ Re G df = mean(F·V) = P.
     WelchEstimate {
