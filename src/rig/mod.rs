@@ -4,6 +4,7 @@
 //! Rigs never compute their own results except through the [`crate::signal`] analysers.
 
 pub mod camera;
+pub mod container;
 pub mod drop;
 pub mod scene;
 pub mod sensors;
