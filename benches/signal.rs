@@ -15,16 +15,29 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, T) {
-    let mut ts = Vec::new();
+/// On-CPU time of this thread in seconds (the machine is shared, so wall time overstates
+/// the single-core cost; rates below use CPU time).
+fn cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+/// Median wall and on-CPU seconds over `reps` runs, and the last result.
+fn time<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, f64, T) {
+    let mut ws = Vec::new();
+    let mut cs = Vec::new();
     let mut last = None;
     for _ in 0..reps {
+        let c0 = cpu_s();
         let t0 = Instant::now();
         let r = f();
-        ts.push(t0.elapsed().as_secs_f64());
+        ws.push(t0.elapsed().as_secs_f64());
+        cs.push(cpu_s() - c0);
         last = Some(r);
     }
-    (median(ts), last.expect("reps > 0"))
+    (median(ws), median(cs), last.expect("reps > 0"))
 }
 
 fn vm_hwm_kb() -> Option<u64> {
@@ -105,15 +118,16 @@ fn main() {
             keep,
             ..Default::default()
         };
-        let (t, tr) = time(3, || trace::read_csv(p, &o).expect("read"));
+        let (wall, t, tr) = time(3, || trace::read_csv(p, &o).expect("read"));
         assert_eq!(tr.len(), n);
         let rate = n as f64 / t;
         if ingest_rate == 0.0 {
             ingest_rate = rate;
         }
         println!(
-            "{:<52} {:>10.3} {:>14.3e} {:>8.2}   ({:.0} MB/s, {} channels kept)",
+            "{:<52} {:>9.3} {:>9.3} {:>12.3e} {:>8.2}   ({:.0} MB/s, {} channels kept)",
             label,
+            wall,
             t,
             rate,
             rate / 10e6,
@@ -128,7 +142,7 @@ fn main() {
         3.0 * n as f64 * 8.0 / 1e6
     );
     // Reference: the `csv` crate reading the same DAQ file into f64 columns.
-    let (t, rows) = time(1, || {
+    let (wall, t, rows) = time(1, || {
         let mut r = csv::Reader::from_path(&daq).expect("open");
         let mut cols = [Vec::new(), Vec::new(), Vec::new()];
         let mut rec = csv::ByteRecord::new();
@@ -146,8 +160,9 @@ fn main() {
     });
     assert_eq!(rows, n);
     println!(
-        "{:<52} {:>10.3} {:>14.3e} {:>8.2}   (ours is {:.1}× faster)",
+        "{:<52} {:>9.3} {:>9.3} {:>12.3e} {:>8.2}   (ours is {:.1}× faster)",
         "reference: csv crate ByteRecord + str::parse",
+        wall,
         t,
         n as f64 / t,
         n as f64 / t / 10e6,
@@ -179,11 +194,12 @@ fn main() {
             },
         ),
     ] {
-        let (t, r) = time(5, || power::analyse(fs, &f, &a, &o).expect("analyse"));
+        let (wall, t, r) = time(5, || power::analyse(fs, &f, &a, &o).expect("analyse"));
         let rate = n as f64 / t;
         println!(
-            "{:<52} {:>10.3} {:>14.3e} {:>8.2}   (P = {:.6} ± {:.1e} W, exact {:.6})",
+            "{:<52} {:>9.3} {:>9.3} {:>12.3e} {:>8.2}   (P = {:.6} ± {:.1e} W, exact {:.6})",
             label,
+            wall,
             t,
             rate,
             rate / 50e6,
@@ -192,5 +208,8 @@ fn main() {
             0.5 * 20.0 * (2.0 * PI * 44.0 * 1e-3f64).powi(2)
         );
     }
-    println!("rates: ingest in rows/s (target 1e7), analysis in samples/s of the 2-channel trace (target 5e7)");
+    println!(
+        "rates use on-CPU time of the benchmark thread (medians): ingest in rows/s (target 1e7),"
+    );
+    println!("analysis in samples/s of the 2-channel trace (target 5e7)");
 }

@@ -37,124 +37,179 @@ impl std::str::FromStr for Window {
     }
 }
 
-/// Every RESYNC samples the rotating phasors are recomputed exactly (sin_cos), bounding the
-/// round-off of the recurrence.
-const RESYNC: usize = 1024;
-
 /// Complex amplitudes of several channels at one frequency `f_hz`, with window `win` over
 /// the whole slice (see the module conventions). All channels must have the same length.
 /// Returns one phasor per channel. Cost: about 10 flops per sample per channel.
 pub fn tone_phasors(channels: &[&[f64]], fs_hz: f64, f_hz: f64, win: Window) -> Vec<Complex64> {
-    let n = channels.first().map_or(0, |c| c.len());
-    let mut acc = vec![Complex64::new(0.0, 0.0); channels.len()];
-    if n == 0 {
-        return acc;
-    }
-    let w = -2.0 * std::f64::consts::PI * f_hz / fs_hz;
-    let wh = 2.0 * std::f64::consts::PI / n as f64;
-    let mut wsum = 0.0;
-    let mut start = 0;
-    while start < n {
-        let end = (start + RESYNC).min(n);
-        let (s, c) = (w * start as f64).sin_cos();
-        let mut z = Complex64::new(c, s);
-        let (rs, rc) = w.sin_cos();
-        let rot = Complex64::new(rc, rs);
-        match win {
-            Win::Rect => {
-                for i in start..end {
-                    for (a, ch) in acc.iter_mut().zip(channels) {
-                        let x = ch[i];
-                        a.re += x * z.re;
-                        a.im += x * z.im;
-                    }
-                    z *= rot;
-                }
-                wsum += (end - start) as f64;
-            }
-            Win::Hann => {
-                let (hs, hc) = (wh * start as f64).sin_cos();
-                let mut h = Complex64::new(hc, hs);
-                let (hrs, hrc) = wh.sin_cos();
-                let hrot = Complex64::new(hrc, hrs);
-                for i in start..end {
-                    let wt = 0.5 - 0.5 * h.re;
-                    wsum += wt;
-                    let zr = z.re * wt;
-                    let zi = z.im * wt;
-                    for (a, ch) in acc.iter_mut().zip(channels) {
-                        let x = ch[i];
-                        a.re += x * zr;
-                        a.im += x * zi;
-                    }
-                    z *= rot;
-                    h *= hrot;
-                }
-            }
-        }
-        start = end;
-    }
-    let k = 2.0 / wsum;
-    acc.iter_mut().for_each(|a| *a *= k);
-    acc
+    channels
+        .iter()
+        .map(|c| phasors_fast([*c], fs_hz, f_hz, win)[0])
+        .collect()
 }
 
 use Window as Win;
 
-/// Two-channel special case of [`tone_phasors`] (the power-flow hot loop), unrolled.
+/// Two-channel special case of [`tone_phasors`] (the power-flow hot loop).
 pub fn tone_phasors2(a: &[f64], b: &[f64], fs_hz: f64, f_hz: f64, win: Window) -> [Complex64; 2] {
     let n = a.len().min(b.len());
+    phasors_fast([&a[..n], &b[..n]], fs_hz, f_hz, win)
+}
+
+/// Block length of the table-driven phasor sums (tables stay in L1 cache).
+const BLOCK: usize = 512;
+
+/// Complex amplitudes of `C` channels at `f_hz` (see [`tone_phasors`]); table-driven: per
+/// block of 512 samples the kernel e^{−jωk} and the window's cos/sin(Ωk) come from tables,
+/// and the block's start phase is applied once, so there is no loop-carried rotation and
+/// the inner loop vectorises.
+pub fn phasors_fast<const C: usize>(
+    ch: [&[f64]; C],
+    fs_hz: f64,
+    f_hz: f64,
+    win: Window,
+) -> [Complex64; C] {
+    let n = ch.iter().map(|c| c.len()).min().unwrap_or(0);
+    let mut out = [Complex64::new(0.0, 0.0); C];
     if n == 0 {
-        return [Complex64::new(0.0, 0.0); 2];
+        return out;
     }
     let w = -2.0 * std::f64::consts::PI * f_hz / fs_hz;
-    let wh = 2.0 * std::f64::consts::PI / n as f64;
-    let (mut ar, mut ai, mut br, mut bi) = (0.0, 0.0, 0.0, 0.0);
+    let om = 2.0 * std::f64::consts::PI / n as f64;
+    let mut kr = [0.0f64; BLOCK];
+    let mut ki = [0.0f64; BLOCK];
+    let mut hc = [0.0f64; BLOCK];
+    let mut hs = [0.0f64; BLOCK];
+    for k in 0..BLOCK {
+        let (s, c) = (w * k as f64).sin_cos();
+        kr[k] = c;
+        ki[k] = s;
+        let (s, c) = (om * k as f64).sin_cos();
+        hc[k] = c;
+        hs[k] = s;
+    }
     let mut wsum = 0.0;
-    let (rs, rc) = w.sin_cos();
-    let (hrs, hrc) = wh.sin_cos();
-    let mut start = 0;
-    while start < n {
-        let end = (start + RESYNC).min(n);
-        let (s, c) = (w * start as f64).sin_cos();
-        let (mut zr, mut zi) = (c, s);
-        if win == Win::Rect {
-            for i in start..end {
-                ar += a[i] * zr;
-                ai += a[i] * zi;
-                br += b[i] * zr;
-                bi += b[i] * zi;
-                let t = zr * rc - zi * rs;
-                zi = zr * rs + zi * rc;
-                zr = t;
+    let mut i0 = 0;
+    while i0 < n {
+        let len = BLOCK.min(n - i0);
+        // Window over this block: w = 0.5 − 0.5 cos(Ω(i0+k)) = a + b·hc[k] + c·hs[k].
+        let (s0, c0) = (om * i0 as f64).sin_cos();
+        let (a, b, c) = match win {
+            Window::Hann => (0.5, -0.5 * c0, 0.5 * s0),
+            Window::Rect => (1.0, 0.0, 0.0),
+        };
+        let mut re = [[0.0f64; 4]; C];
+        let mut im = [[0.0f64; 4]; C];
+        let mut ws = [0.0f64; 4];
+        let full = len / 4 * 4;
+        let mut k = 0;
+        while k < full {
+            for l in 0..4 {
+                let kk = k + l;
+                let wt = a + b * hc[kk] + c * hs[kk];
+                ws[l] += wt;
+                let (zr, zi) = (kr[kk] * wt, ki[kk] * wt);
+                for q in 0..C {
+                    let x = ch[q][i0 + kk];
+                    re[q][l] += x * zr;
+                    im[q][l] += x * zi;
+                }
             }
-            wsum += (end - start) as f64;
-        } else {
-            let (hs, hc) = (wh * start as f64).sin_cos();
-            let (mut hr, mut hi) = (hc, hs);
-            for i in start..end {
-                let wt = 0.5 - 0.5 * hr;
-                wsum += wt;
-                let (xr, xi) = (zr * wt, zi * wt);
-                ar += a[i] * xr;
-                ai += a[i] * xi;
-                br += b[i] * xr;
-                bi += b[i] * xi;
-                let t = zr * rc - zi * rs;
-                zi = zr * rs + zi * rc;
-                zr = t;
-                let t = hr * hrc - hi * hrs;
-                hi = hr * hrs + hi * hrc;
-                hr = t;
+            k += 4;
+        }
+        let mut bre = [0.0f64; C];
+        let mut bim = [0.0f64; C];
+        let mut bws = ws[0] + ws[1] + ws[2] + ws[3];
+        for q in 0..C {
+            bre[q] = re[q][0] + re[q][1] + re[q][2] + re[q][3];
+            bim[q] = im[q][0] + im[q][1] + im[q][2] + im[q][3];
+        }
+        for kk in full..len {
+            let wt = a + b * hc[kk] + c * hs[kk];
+            bws += wt;
+            let (zr, zi) = (kr[kk] * wt, ki[kk] * wt);
+            for q in 0..C {
+                let x = ch[q][i0 + kk];
+                bre[q] += x * zr;
+                bim[q] += x * zi;
             }
         }
-        start = end;
+        wsum += bws;
+        // Block start phase e^{jω i0} (ω already carries the minus sign).
+        let (ps, pc) = (w * i0 as f64).sin_cos();
+        let z = Complex64::new(pc, ps);
+        for q in 0..C {
+            out[q] += z * Complex64::new(bre[q], bim[q]);
+        }
+        i0 += len;
     }
     let k = 2.0 / wsum;
-    [
-        Complex64::new(ar * k, ai * k),
-        Complex64::new(br * k, bi * k),
-    ]
+    for o in out.iter_mut() {
+        *o *= k;
+    }
+    out
+}
+
+/// Refine a tone frequency by phase tracking: the record is cut into up to 8 equal
+/// segments of at least 1.5 cycles,
+/// each segment's phasor at the current estimate gives its phase; the least-squares slope
+/// of the unwrapped phase against time is the frequency error. Applied first on a prefix of
+/// 8 × `start_len` samples and then on records growing ×8 up to all of `x` (so the phase
+/// steps between segments stay unambiguous), twice on the whole record. Needs an initial
+/// error below about 0.3 × fs/`start_len`.
+pub fn refine_frequency(x: &[f64], fs_hz: f64, f0: f64, start_len: usize) -> f64 {
+    let n = x.len();
+    let mut f = f0;
+    let mut len = start_len.max(64).saturating_mul(8).min(n);
+    loop {
+        let reps = if len == n { 2 } else { 1 };
+        for _ in 0..reps {
+            f = refine_once(&x[..len], fs_hz, f);
+        }
+        if len == n {
+            return f;
+        }
+        len = len.saturating_mul(8).min(n);
+    }
+}
+
+fn refine_once(x: &[f64], fs_hz: f64, f: f64) -> f64 {
+    // Up to 8 segments of at least 1.5 cycles each (a Hann window over less than about a
+    // cycle gives no usable phase).
+    let cycles = x.len() as f64 * f / fs_hz;
+    let k_seg = ((cycles / 1.5).floor() as usize).min(8);
+    if k_seg < 2 {
+        return f;
+    }
+    let l = x.len() / k_seg;
+    if l < 8 {
+        return f;
+    }
+    let tau = 2.0 * std::f64::consts::PI;
+    let step = tau * f * l as f64 / fs_hz;
+    let mut phase = Vec::with_capacity(k_seg);
+    let mut acc = 0.0;
+    let mut prev: Option<Complex64> = None;
+    for s in 0..k_seg {
+        let [p] = phasors_fast([&x[s * l..(s + 1) * l]], fs_hz, f, Window::Hann);
+        if p.norm() == 0.0 {
+            return f;
+        }
+        if let Some(q) = prev {
+            // Phase advance beyond the expected one (each segment starts its own t = 0).
+            acc += wrap((p * q.conj()).arg() - step);
+        }
+        phase.push(acc);
+        prev = Some(p);
+    }
+    // Least-squares slope of phase against segment index; one index = l/fs seconds.
+    let km = (k_seg as f64 - 1.0) / 2.0;
+    let pm = phase.iter().sum::<f64>() / k_seg as f64;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, p) in phase.iter().enumerate() {
+        sxy += (i as f64 - km) * (p - pm);
+        sxx += (i as f64 - km).powi(2);
+    }
+    f + sxy / sxx / (tau * l as f64 / fs_hz)
 }
 
 /// One-sided FFT spectrum of `x` with a Hann window, scaled so a tone of peak amplitude A
@@ -236,41 +291,6 @@ pub fn find_peaks(freqs: &[f64], s: &[f64], rel_threshold: f64, min_hz: f64) -> 
     }
     peaks.sort_by(|x, y| y.0.total_cmp(&x.0));
     peaks.into_iter().map(|p| p.1).collect()
-}
-
-/// Refine a tone frequency by phase tracking: the phase advance of the tone between the two
-/// halves of a record, compared with the advance expected at the current estimate, gives the
-/// frequency error. Applied on records growing ×4 each step (so the phase stays
-/// unambiguous), ending with the whole of `x`. Needs an initial error below about
-/// 0.2 × fs/`start_len`. `others` are other tones present (they are not removed; the Hann
-/// window keeps their leakage small when they are a few bins away).
-pub fn refine_frequency(x: &[f64], fs_hz: f64, f0: f64, start_len: usize) -> f64 {
-    let mut f = f0;
-    let n_all = x.len();
-    let mut len = start_len.clamp(16, n_all.max(16)).min(n_all);
-    loop {
-        for _ in 0..2 {
-            let h = len / 2;
-            if h < 8 {
-                return f;
-            }
-            let p1 = tone_phasors(&[&x[..h]], fs_hz, f, Win::Hann)[0];
-            let p2 = tone_phasors(&[&x[h..2 * h]], fs_hz, f, Win::Hann)[0];
-            if p1.norm() == 0.0 || p2.norm() == 0.0 {
-                return f;
-            }
-            // Both phasors use their own start as t = 0; at the true frequency f_t the
-            // second leads the first by 2π f_t h/fs, our reference assumed 2π f h/fs.
-            let th = h as f64 / fs_hz;
-            let adv = (p2 * p1.conj()).arg() - 2.0 * std::f64::consts::PI * f * th;
-            let d = wrap(adv) / (2.0 * std::f64::consts::PI * th);
-            f += d;
-        }
-        if len == n_all {
-            return f;
-        }
-        len = (len * 4).min(n_all);
-    }
 }
 
 /// Wrap an angle into (−π, π].
