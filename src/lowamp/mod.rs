@@ -13,7 +13,9 @@
 //!    from the loss factor (eq 4-11, 4-12), base-excitation response (eq 4-13), total power
 //!    (eq 4-14) and equivalent damping C_eq (eq 4-15) at any frequency and amplitude;
 //! 4. [`scene`]: the `lowamp` scene kind (e.g. `rigs/lowamp-horizontal.toml`) that sweeps
-//!    frequency and amplitude and reports wave speed, E_eff and the C_eq table.
+//!    frequency and amplitude and reports wave speed, E_eff and the C_eq table;
+//! 5. [`versus_dem`]: the same operating points through the DEM container rig
+//!    ([`crate::rig::container`]), side by side (e.g. `rigs/lowamp-horizontal-dem.toml`).
 //!
 //! The particle material enters only through the small [`Viscoelastic`] trait (E'(f), η(f)), so
 //! the model runs on a constant material (Figure 4.8's "without frequency dependence" curve),
@@ -29,6 +31,7 @@ pub mod pressure;
 pub mod props;
 pub mod scene;
 mod table;
+pub mod versus_dem;
 
 pub use medium::{EffectiveMedium, EquivalentSolid, Grain, MediumInputs, Packing, WaltonPoisson};
 pub use modal::{

@@ -298,6 +298,8 @@ pub struct LowampScene {
     pub sweep: SweepSpec,
     /// Optional reference table.
     pub compare: Option<CompareSpec>,
+    /// Optional: the same operating points through the DEM container rig.
+    pub dem: Option<super::versus_dem::DemSpec>,
 }
 
 /// Line (1-based) of `key` inside `[section]` of a TOML text, if it can be found.
@@ -1417,6 +1419,188 @@ impl LowampStudy {
             .out_dir
             .clone()
             .or_else(|| sc.output_dir.as_ref().map(|d| resolve(&self.path, d)));
+        // The DEM route (item 5): same points through the container rig.
+        let mut dem_points: Vec<(f64, f64, f64)> = Vec::new();
+        if let Some(spec) = &sc.dem {
+            let low_rows: Vec<(f64, f64)> = comparison
+                .as_ref()
+                .map(|(_, rows)| {
+                    rows.iter()
+                        .filter(|r| r.low_amplitude)
+                        .map(|r| (r.frequency_hz, r.amplitude_m))
+                        .collect()
+                })
+                .unwrap_or_default();
+            let plan = super::versus_dem::plan(&self.path, spec, &low_rows)?;
+            let dem_clock = Stopwatch::start();
+            let refs: Vec<(f64, f64, f64)> = comparison
+                .as_ref()
+                .map(|(_, rows)| {
+                    rows.iter()
+                        .map(|r| (r.frequency_hz, r.amplitude_m, r.reference_power_w))
+                        .collect()
+                })
+                .unwrap_or_default();
+            let (drows, ratios) = super::versus_dem::run(
+                &plan,
+                &|f, x| model.power_w(f, x),
+                &|f, x| refs.iter().find(|r| r.0 == f && r.1 == x).map(|r| r.2),
+                None,
+            )?;
+            let dem_s = dem_clock.seconds();
+            let b = &plan.scene.box_.inner_size_m;
+            rep.line(format!(
+                "DEM container rig ({}): {} spheres in a {:.0} × {:.0} × {:.0} mm box, {} s shaking ({} s transient), {} points in {:.1} s",
+                spec.scene,
+                plan.scene.particles.count,
+                b[0] * 1e3,
+                b[1] * 1e3,
+                b[2] * 1e3,
+                plan.scene.shaking.duration_s,
+                plan.scene.shaking.transient_s,
+                drows.len(),
+                dem_s
+            ));
+            if let Some(r) = drows.first() {
+                if plan.background {
+                    rep.num_pm(
+                        "dem_background_power_w",
+                        "DEM background (X = 1e-12 m), subtracted",
+                        r.background_power_w,
+                        r.background_uncertainty_w,
+                        "W",
+                    );
+                }
+            }
+            rep.line("  f (Hz)  X (m)  Γ  P_DEM (W)  ± (W)  friction  P_modal (W)  modal/DEM  P_ref (W)  ledger closure");
+            let mut arr = Vec::new();
+            let mut crows = Vec::new();
+            for r in &drows {
+                let q = r.model_power_w / r.dem_power_w();
+                rep.line(format!(
+                    "  {:6.1}  {:8.1e}  {:6.3}  {:10.3e}  {:8.1e}  {:5.3}  {:10.3e}  {:7.3}  {}  {:8.1e}",
+                    r.frequency_hz,
+                    r.amplitude_m,
+                    r.gamma,
+                    r.dem_power_w(),
+                    r.dem_power_uncertainty_w(),
+                    r.dem.friction_fraction,
+                    r.model_power_w,
+                    q,
+                    r.reference_power_w
+                        .map(|p| format!("{p:9.2e}"))
+                        .unwrap_or_else(|| "        -".into()),
+                    r.dem.ledger_closure_rel_error
+                ));
+                arr.push(json!({
+                    "frequency_hz": r.frequency_hz,
+                    "amplitude_m": r.amplitude_m,
+                    "gamma": num_value(r.gamma),
+                    "dem_power_w": num_value(r.dem_power_w()),
+                    "dem_power_uncertainty_w": num_value(r.dem_power_uncertainty_w()),
+                    "dem_raw_power_w": num_value(r.dem.power_w),
+                    "dem_background_power_w": num_value(r.background_power_w),
+                    "from_reference_table": r.from_reference,
+                    "dem_friction_fraction": num_value(r.dem.friction_fraction),
+                    "dem_ceq_n_s_per_m": num_value(r.dem_ceq_n_s_per_m()),
+                    "dem_ledger_closure_rel_error": num_value(r.dem.ledger_closure_rel_error),
+                    "dem_rig_power_w": r.dem.rig_power_w.map(num_value),
+                    "dem_run_time_s": num_value(r.dem.run_time_s),
+                    "model_power_w": num_value(r.model_power_w),
+                    "model_ceq_n_s_per_m": num_value(r.model_ceq_n_s_per_m()),
+                    "model_over_dem": num_value(q),
+                    "reference_power_w": r.reference_power_w.map(num_value),
+                }));
+                if r.dem_power_w() > 0.0 {
+                    dem_points.push((r.frequency_hz, r.dem_ceq_n_s_per_m(), r.amplitude_m));
+                }
+                crows.push(ComparisonRow {
+                    frequency_hz: r.frequency_hz,
+                    amplitude_m: r.amplitude_m,
+                    reference_power_w: r.dem_power_w(),
+                    friction_fraction: r.dem.friction_fraction,
+                    model_power_w: r.model_power_w,
+                    model_constant_power_w: f64::NAN,
+                    // the reference table's low-amplitude rows (or Γ ≤ 0.3 for other points),
+                    // where the DEM resolves the power (P > 2σ)
+                    low_amplitude: (r.from_reference
+                        || (sc.compare.is_none() && r.gamma <= LOW_AMPLITUDE_GAMMA))
+                        && r.dem_power_w() > 2.0 * r.dem_power_uncertainty_w(),
+                });
+            }
+            rep.json("dem", Value::Array(arr));
+            rep.num("dem_run_time_s", "DEM sweep run time", dem_s, "s");
+            let factor = sc
+                .compare
+                .as_ref()
+                .map(|c| c.agreement_factor)
+                .unwrap_or(2.0);
+            let band = agreement_band(&crows, factor);
+            let runs: Vec<String> = band
+                .runs_hz
+                .iter()
+                .map(|&(a, b)| {
+                    if a == b {
+                        format!("{a} Hz")
+                    } else {
+                        format!("{a}–{b} Hz")
+                    }
+                })
+                .collect();
+            let unresolved: Vec<String> = drows
+                .iter()
+                .filter(|r| r.dem_power_w() <= 2.0 * r.dem_power_uncertainty_w())
+                .map(|r| format!("{} Hz/{:.0e} m", r.frequency_hz, r.amplitude_m))
+                .collect();
+            if !unresolved.is_empty() {
+                rep.line(format!(
+                    "DEM power not resolved (P ≤ 2σ of the energy slope and background) at {}",
+                    unresolved.join(", ")
+                ));
+            }
+            let desc = if runs.is_empty() {
+                format!("modal model nowhere within ×{factor} of the DEM on the resolved low-amplitude points")
+            } else {
+                format!(
+                    "modal model within ×{factor} of the DEM (background-corrected) on the reference's resolved low-amplitude points at {}; not at {:?} Hz",
+                    runs.join(", "),
+                    band.disagreeing_hz
+                )
+            };
+            rep.line(desc.clone());
+            rep.json("dem_agreement", Value::String(desc));
+            rep.json(
+                "dem_agreement_runs_hz",
+                json!(band.runs_hz.iter().map(|r| [r.0, r.1]).collect::<Vec<_>>()),
+            );
+            if !ratios.is_empty() {
+                rep.line("DEM amplitude independence (Table 4.1): f (Hz)  X_low → X_high  C_eq ratio DEM ± , thesis measured, modal");
+                let mut ra = Vec::new();
+                for q in &ratios {
+                    rep.line(format!(
+                        "  {:6.1}  {:.0e} → {:.0e}  {:6.3} ± {:5.3}  {}  1.000",
+                        q.frequency_hz,
+                        q.x_low_m,
+                        q.x_high_m,
+                        q.dem_ratio,
+                        q.dem_ratio_uncertainty,
+                        q.measured_ratio
+                            .map(|m| format!("{m:5.2}"))
+                            .unwrap_or_else(|| "    -".into())
+                    ));
+                    ra.push(json!({
+                        "frequency_hz": q.frequency_hz,
+                        "x_low_m": q.x_low_m,
+                        "x_high_m": q.x_high_m,
+                        "dem_ceq_ratio": num_value(q.dem_ratio),
+                        "dem_ceq_ratio_uncertainty": num_value(q.dem_ratio_uncertainty),
+                        "measured_ceq_ratio": q.measured_ratio.map(num_value),
+                        "model_ceq_ratio": 1.0,
+                    }));
+                }
+                rep.json("dem_amplitude_ratios", Value::Array(ra));
+            }
+        }
         if let Some(d) = &out_dir {
             let p = d.join("lowamp_ceq.csv");
             crate::io::write_atomic(&p, csv.as_bytes())?;
@@ -1432,6 +1616,7 @@ impl LowampStudy {
                     .map(|r| (r.f, r.ceq, r.ceq_c))
                     .collect::<Vec<_>>(),
                 comparison.as_ref().map(|c| &c.1),
+                &dem_points,
             )?;
         }
         rep.num("run_time_s", "run time", clock.seconds(), "s");
@@ -1445,6 +1630,7 @@ impl LowampStudy {
         _constant: &ModalModel<EquivalentSolid<ConstantMaterial>>,
         ceq: &[(f64, f64, f64)],
         comparison: Option<&Vec<ComparisonRow>>,
+        dem_points: &[(f64, f64, f64)],
     ) -> Result<()> {
         let fref = self.modal_options.reference_frequency_hz;
         // Figure 4.8: C_eq vs frequency.
@@ -1477,6 +1663,12 @@ impl LowampStudy {
                             )
                         })
                         .collect(),
+                ));
+            }
+            if !dem_points.is_empty() {
+                series.push(Series::points(
+                    "grainrig DEM container rig",
+                    dem_points.iter().map(|r| (r.0, r.1)).collect(),
                 ));
             }
             plot::xy(
