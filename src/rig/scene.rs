@@ -78,6 +78,8 @@ pub fn run_file(path: &Path, opts: &RunOptions) -> Result<Report> {
         "container" => crate::rig::container::run_scene(path, &text, opts),
         "lowamp" => crate::lowamp::scene::run(path, &text, opts),
         "drop-test" => crate::rig::drop::run_scene(path, &text, opts),
+        "particle-rig" => crate::rig::particle::run_scene(path, &text, opts),
+        "sdof-slider" => crate::rig::sdof::run_scene(path, &text, opts),
         other => Err(
             InputError::new(path, format!("unknown scene kind '{other}'"))
                 .field("kind")
