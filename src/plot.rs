@@ -138,6 +138,8 @@ macro_rules! draw_xy {
             .build_cartesian_2d($xspec, $yspec)
             .map_err(|e| plot_err($path, e))?;
         cc.configure_mesh()
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .x_desc($chart.x_label.as_str())
             .y_desc($chart.y_label.as_str())
             .label_style(("sans-serif", 14))
@@ -183,6 +185,30 @@ macro_rules! draw_xy {
         }
         root.present().map_err(|e| plot_err($path, e))?;
     }};
+}
+
+/// Tick label: short, readable on linear and log axes (`2e-6`, `0.25`, `1.5e4`).
+fn tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    let s = if !(1e-2..1e4).contains(&a) {
+        format!("{v:.1e}")
+    } else {
+        format!("{v:.3}")
+    };
+    // Trim trailing zeros of the mantissa ("2.0e-6" → "2e-6", "0.250" → "0.25").
+    let (mant, exp) = match s.split_once('e') {
+        Some((m, e)) => (m.to_string(), format!("e{e}")),
+        None => (s.clone(), String::new()),
+    };
+    let mant = if mant.contains('.') {
+        mant.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        mant
+    };
+    format!("{mant}{exp}")
 }
 
 fn render_xy<DB: DrawingBackend>(
@@ -349,6 +375,14 @@ pub fn heat_map(path: &Path, chart: &Chart, xs: &[f64], ys: &[f64], z: &[Vec<f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick(2e-6), "2e-6");
+        assert_eq!(tick(0.25), "0.25");
+        assert_eq!(tick(15000.0), "1.5e4");
+        assert_eq!(tick(100.0), "100");
+    }
 
     #[test]
     fn writes_png_and_svg() {
