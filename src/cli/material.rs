@@ -6,7 +6,7 @@ use grainrig::material::analysis::{
     analyse_master, fit_material, MasterAnalysis, MasterOptions, ShiftChoice, TermChoice,
 };
 use grainrig::material::artefacts::{ArtefactRule, Reason};
-use grainrig::material::dmta::DmtaData;
+use grainrig::material::dmta::{DmtaData, DmtaPoint};
 use grainrig::material::fit::{best_e0, FitData, PronyFitOptions, SeriesCheck};
 use grainrig::material::master::MasterCurve;
 use grainrig::material::model::MaterialModel;
@@ -522,83 +522,95 @@ fn master_report(r: &mut Report, a: &MasterAnalysis) {
     }
 }
 
-fn master_plots(p: &PlotArgs, data: &DmtaData, a: &MasterAnalysis) -> anyhow::Result<Vec<PathBuf>> {
-    let mut out = Vec::new();
+/// A raw-isotherm figure of one quantity (`value`) against frequency, in four temperature
+/// bands, with the points the artefact rule excluded drawn on top.
+#[allow(clippy::too_many_arguments)]
+fn raw_isotherm_plot(
+    path: &std::path::Path,
+    data: &DmtaData,
+    a: &MasterAnalysis,
+    symbol: &str,
+    title: &str,
+    y_label: &str,
+    log_y: bool,
+    value: fn(&DmtaPoint) -> f64,
+) -> anyhow::Result<()> {
     let bands = [
         (f64::NEG_INFINITY, -30.0, "T < -30 °C"),
         (-30.0, 0.0, "-30 ≤ T < 0 °C"),
         (0.0, 30.0, "0 ≤ T < 30 °C"),
         (30.0, f64::INFINITY, "T ≥ 30 °C"),
     ];
-    if let Some(path) = p.path("raw_isotherms") {
-        let mut ser = Vec::new();
-        for (lo, hi, name) in bands {
-            let pts: Vec<(f64, f64)> = data
-                .points
-                .iter()
-                .filter(|q| {
-                    let c = kelvin_to_celsius(q.temperature_k);
-                    c >= lo && c < hi
-                })
-                .map(|q| (q.frequency_hz, q.storage_modulus_pa))
-                .collect();
-            ser.push(Series::points(format!("E', {name}"), pts));
-        }
-        let ex: Vec<(f64, f64)> = data
+    let mut ser = Vec::new();
+    for (lo, hi, name) in bands {
+        let pts: Vec<(f64, f64)> = data
             .points
             .iter()
-            .zip(&a.artefacts.excluded)
-            .filter(|(_, &e)| e)
-            .map(|(q, _)| (q.frequency_hz, q.storage_modulus_pa))
+            .filter(|q| {
+                let c = kelvin_to_celsius(q.temperature_k);
+                c >= lo && c < hi
+            })
+            .map(|q| (q.frequency_hz, value(q)))
             .collect();
-        ser.push(Series::points("excluded", ex));
-        plot::xy(
-            &path,
-            &Chart {
-                title: "Raw DMTA isotherms (storage modulus)".into(),
-                x_label: "frequency (Hz)".into(),
-                y_label: "E' (Pa)".into(),
-                log_x: true,
-                log_y: true,
-            },
-            &ser,
-        )?;
-        out.push(path);
+        ser.push(Series::points(format!("{symbol}, {name}"), pts));
     }
-    if let Some(path) = p.path("raw_isotherms_tan_delta") {
-        let mut ser = Vec::new();
-        for (lo, hi, name) in bands {
-            let pts: Vec<(f64, f64)> = data
-                .points
-                .iter()
-                .filter(|q| {
-                    let c = kelvin_to_celsius(q.temperature_k);
-                    c >= lo && c < hi
-                })
-                .map(|q| (q.frequency_hz, q.tan_delta))
-                .collect();
-            ser.push(Series::points(format!("tan δ, {name}"), pts));
+    let ex: Vec<(f64, f64)> = data
+        .points
+        .iter()
+        .zip(&a.artefacts.excluded)
+        .filter(|(_, &e)| e)
+        .map(|(q, _)| (q.frequency_hz, value(q)))
+        .collect();
+    ser.push(Series::points("excluded", ex));
+    plot::xy(
+        path,
+        &Chart {
+            title: title.into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: y_label.into(),
+            log_x: true,
+            log_y,
+        },
+        &ser,
+    )?;
+    Ok(())
+}
+
+fn master_plots(p: &PlotArgs, data: &DmtaData, a: &MasterAnalysis) -> anyhow::Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    // One raw-isotherm figure per measured quantity: points by temperature band, with the
+    // excluded artefacts on top.
+    type Quantity = (
+        &'static str,
+        &'static str,
+        &'static str,
+        &'static str,
+        bool,
+        fn(&DmtaPoint) -> f64,
+    );
+    let quantities: [Quantity; 2] = [
+        (
+            "raw_isotherms",
+            "E'",
+            "Raw DMTA isotherms (storage modulus)",
+            "E' (Pa)",
+            true,
+            |q| q.storage_modulus_pa,
+        ),
+        (
+            "raw_isotherms_tan_delta",
+            "tan δ",
+            "Raw DMTA isotherms (loss factor)",
+            "tan δ",
+            false,
+            |q| q.tan_delta,
+        ),
+    ];
+    for (stem, symbol, title, y_label, log_y, value) in quantities {
+        if let Some(path) = p.path(stem) {
+            raw_isotherm_plot(&path, data, a, symbol, title, y_label, log_y, value)?;
+            out.push(path);
         }
-        let ex: Vec<(f64, f64)> = data
-            .points
-            .iter()
-            .zip(&a.artefacts.excluded)
-            .filter(|(_, &e)| e)
-            .map(|(q, _)| (q.frequency_hz, q.tan_delta))
-            .collect();
-        ser.push(Series::points("excluded", ex));
-        plot::xy(
-            &path,
-            &Chart {
-                title: "Raw DMTA isotherms (loss factor)".into(),
-                x_label: "frequency (Hz)".into(),
-                y_label: "tan δ".into(),
-                log_x: true,
-                log_y: false,
-            },
-            &ser,
-        )?;
-        out.push(path);
     }
     if let Some(path) = p.path("shift_factors") {
         let t_ref = a.curve.reference_temperature_k;
