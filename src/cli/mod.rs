@@ -3,6 +3,7 @@
 pub mod analyse;
 pub mod material;
 pub mod merge;
+pub mod precision;
 pub mod run;
 pub mod sweep;
 
@@ -28,6 +29,8 @@ enum Command {
     Sweep(Box<sweep::Args>),
     /// Join the partial results of a sharded study (`sweep --shard K/N`).
     Merge(merge::Args),
+    /// Error against run time: a result's error vs a fine reference over numerical settings.
+    Precision(Box<precision::Args>),
 }
 
 /// Run the parsed command.
@@ -38,5 +41,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(a),
         Command::Sweep(a) => sweep::run(*a),
         Command::Merge(a) => merge::run(a),
+        Command::Precision(a) => precision::run(*a),
     }
 }

@@ -102,7 +102,7 @@ fn resolve(a: &Args) -> anyhow::Result<Study> {
 }
 
 /// The experiment a study names: a scene through the scene layer, or an analytic one.
-fn experiment(s: &Study) -> anyhow::Result<Box<dyn grainrig::study::Experiment>> {
+pub(crate) fn experiment(s: &Study) -> anyhow::Result<Box<dyn grainrig::study::Experiment>> {
     Ok(match &s.target {
         grainrig::study::Target::Scene(path) => {
             let run = grainrig::scene::study::SceneRun::read(path)?;

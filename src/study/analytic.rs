@@ -13,6 +13,16 @@
 //!   `(c v² + F |v|) Δt` over one period with M steps — real, deterministic work for
 //!   benchmarks — and `power_w_uncertainty` is the change from M/2 steps. `delay_ms` sleeps
 //!   that long per point (a slow point for interruption tests).
+//! - `power-trace` — the power-flow analyser ([`crate::signal::power`], eq 3-25) on a
+//!   synthetic drive-point record: a mass `M` plus a dashpot `c` shaken at `x = X sin ωt`
+//!   (`X = Γ g/ω²`), force `F = M a + c v`, acceleration `a`, each with Gaussian noise of
+//!   `noise_fraction` × the channel's RMS (seeded ChaCha20), `record_cycles` cycles at
+//!   `sample_rate_hz`. The exact dissipated power is `½ c ω² X²` (the mass is reactive);
+//!   outputs the analysed `power_w` with its uncertainty, `exact_power_w` and
+//!   `power_rel_error`. A measurement instrument for the analyser's error against record
+//!   length and noise (`grainrig precision`), not a bed. The defaults are the main job's:
+//!   the 2.57 kg box at 50 Hz, 1.6 g, with the C_eq (88 N·s/m) that dissipates its 0.11 W,
+//!   so the force is mostly inertial (α − β ≈ 84°) as on the real rig.
 //! - `toy-bed` — *constructed* bed statistics (sliding-contact fraction, coordination number,
 //!   time out of contact, bed expansion) as smooth functions of Γ and the damping ratio ζ,
 //!   shaped so that a sweep crosses all four phases of [`crate::study::phase`] and lower ζ
@@ -23,13 +33,13 @@ use crate::error::{Error, Result};
 use crate::study::experiment::Experiment;
 use std::f64::consts::PI;
 
-/// Standard gravity, m/s², for converting accelerations in g (the CODATA/ISO value).
-const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+use crate::units::STANDARD_GRAVITY_M_S2;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kind {
     Ishigami,
     Damper,
+    PowerTrace,
     ToyBed,
 }
 
@@ -38,10 +48,11 @@ impl Kind {
         match name {
             "ishigami" => Ok(Kind::Ishigami),
             "damper" => Ok(Kind::Damper),
+            "power-trace" => Ok(Kind::PowerTrace),
             "toy-bed" => Ok(Kind::ToyBed),
             other => Err(Error::Invalid(format!(
                 "unknown analytic experiment 'analytic:{other}' (known: analytic:ishigami, \
-                 analytic:damper, analytic:toy-bed)"
+                 analytic:damper, analytic:power-trace, analytic:toy-bed)"
             ))),
         }
     }
@@ -63,6 +74,16 @@ impl Kind {
                 ("quadrature_steps", 0.0),
                 ("delay_ms", 0.0),
             ],
+            Kind::PowerTrace => &[
+                ("frequency_hz", 50.0),
+                ("acceleration_amplitude_g", 1.6),
+                ("moving_mass_kg", 2.57),
+                ("damping_n_s_per_m", 88.0),
+                ("sample_rate_hz", 10_000.0),
+                ("record_cycles", 120.0),
+                ("noise_fraction", 0.0),
+                ("seed", 1.0),
+            ],
             Kind::ToyBed => &[("acceleration_amplitude_g", 1.0), ("damping_ratio", 0.2)],
         }
     }
@@ -70,6 +91,7 @@ impl Kind {
         match self {
             Kind::Ishigami => "ishigami",
             Kind::Damper => "damper",
+            Kind::PowerTrace => "power-trace",
             Kind::ToyBed => "toy-bed",
         }
     }
@@ -170,6 +192,16 @@ impl Experiment for Analytic {
                 friction_force_n: v[3],
                 quadrature_steps: v[4],
                 delay_ms: v[5],
+            }),
+            Kind::PowerTrace => power_trace(&PowerTraceInput {
+                frequency_hz: v[0],
+                acceleration_amplitude_g: v[1],
+                moving_mass_kg: v[2],
+                damping_n_s_per_m: v[3],
+                sample_rate_hz: v[4],
+                record_cycles: v[5],
+                noise_fraction: v[6],
+                seed: v[7],
             }),
             Kind::ToyBed => toy_bed(v[0], v[1]),
         }
@@ -284,6 +316,93 @@ fn cycle_energy_midpoint(c: f64, fc: f64, x: f64, w: f64, m: u64) -> (f64, f64) 
     (ev, ef)
 }
 
+struct PowerTraceInput {
+    frequency_hz: f64,
+    acceleration_amplitude_g: f64,
+    moving_mass_kg: f64,
+    damping_n_s_per_m: f64,
+    sample_rate_hz: f64,
+    record_cycles: f64,
+    noise_fraction: f64,
+    seed: f64,
+}
+
+fn power_trace(d: &PowerTraceInput) -> Result<Vec<(String, f64)>> {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let bad = |m: String| Error::Invalid(format!("analytic:power-trace: {m}"));
+    for (name, v) in [
+        ("frequency_hz", d.frequency_hz),
+        ("acceleration_amplitude_g", d.acceleration_amplitude_g),
+        ("sample_rate_hz", d.sample_rate_hz),
+        ("record_cycles", d.record_cycles),
+        ("damping_n_s_per_m", d.damping_n_s_per_m),
+    ] {
+        if v <= 0.0 {
+            return Err(bad(format!("{name} = {v} must be positive")));
+        }
+    }
+    if d.moving_mass_kg < 0.0 || !(0.0..=10.0).contains(&d.noise_fraction) {
+        return Err(bad(format!(
+            "moving_mass_kg = {} must not be negative and noise_fraction = {} must be in 0..10",
+            d.moving_mass_kg, d.noise_fraction
+        )));
+    }
+    if d.sample_rate_hz < 4.0 * d.frequency_hz {
+        return Err(bad(format!(
+            "sample_rate_hz = {} is below 4 × frequency_hz = {}",
+            d.sample_rate_hz, d.frequency_hz
+        )));
+    }
+    if d.seed < 0.0 || d.seed.fract() != 0.0 || d.seed > 1e15 {
+        return Err(bad(format!("seed = {} must be a whole number ≥ 0", d.seed)));
+    }
+    let n = (d.record_cycles * d.sample_rate_hz / d.frequency_hz).round();
+    if !(32.0..=5e7).contains(&n) {
+        return Err(bad(format!(
+            "the record has {n} samples: record_cycles × sample_rate_hz / frequency_hz must              give 32 to 5e7"
+        )));
+    }
+    let n = n as usize;
+    let w = 2.0 * PI * d.frequency_hz;
+    let x = d.acceleration_amplitude_g * STANDARD_GRAVITY_M_S2 / (w * w);
+    let (m, c) = (d.moving_mass_kg, d.damping_n_s_per_m);
+    let mut force = Vec::with_capacity(n);
+    let mut accel = Vec::with_capacity(n);
+    for i in 0..n {
+        let t = i as f64 / d.sample_rate_hz;
+        let (s, co) = (w * t).sin_cos();
+        let a = -w * w * x * s;
+        accel.push(a);
+        force.push(m * a + c * w * x * co);
+    }
+    if d.noise_fraction > 0.0 {
+        let mut rng = rand_chacha::ChaCha20Rng::seed_from_u64(d.seed as u64);
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        for ch in [&mut force, &mut accel] {
+            let sd = d.noise_fraction * rms(ch);
+            let normal = Normal::new(0.0, sd).map_err(|e| bad(e.to_string()))?;
+            for v in ch.iter_mut() {
+                *v += normal.sample(&mut rng);
+            }
+        }
+    }
+    let r = crate::signal::power::analyse(
+        d.sample_rate_hz,
+        &force,
+        &accel,
+        &crate::signal::power::PowerOptions::default(),
+    )?;
+    let exact = 0.5 * c * w * w * x * x;
+    Ok(vec![
+        ("power_w".into(), r.power_w),
+        ("power_w_uncertainty".into(), r.power_uncertainty_w),
+        ("exact_power_w".into(), exact),
+        ("power_rel_error".into(), (r.power_w - exact).abs() / exact),
+        ("samples".into(), n as f64),
+    ])
+}
+
 /// Constructed bed statistics (not physics; see the module doc): Γ = `gamma`, ζ = `zeta`.
 fn toy_bed(gamma: f64, zeta: f64) -> Result<Vec<(String, f64)>> {
     if gamma.is_nan() || gamma <= 0.0 || !(0.0..=1.0).contains(&zeta) {
@@ -357,6 +476,34 @@ mod tests {
             b[1].1
         );
         assert_ne!(exact.fingerprint(), quad.fingerprint());
+    }
+
+    #[test]
+    fn power_trace_clean_record_gives_the_exact_power() {
+        // Analytic: ½ c ω² X² with X = Γ g/ω² (the mass term is reactive); on a clean,
+        // whole-cycle record the analyser's error is rounding-level.
+        let e = Analytic::new("power-trace", &[]).unwrap();
+        let r = e.run_point(&[]).unwrap();
+        let get = |n: &str| r.iter().find(|(k, _)| k == n).unwrap().1;
+        let w = 2.0 * PI * 50.0;
+        let x = 1.6 * 9.80665 / (w * w);
+        let exact = 0.5 * 88.0 * w * w * x * x;
+        approx::assert_relative_eq!(get("exact_power_w"), exact, max_relative = 1e-15);
+        approx::assert_relative_eq!(get("power_w"), exact, max_relative = 1e-9);
+        // noise of 5 % RMS on both channels: the error grows but stays inside the
+        // analyser's own 95 % band (seeded, so this is one fixed realisation)
+        let noisy = e
+            .run_point(&[pt("noise_fraction", 0.05), pt("record_cycles", 20.0)])
+            .unwrap();
+        let get = |n: &str| noisy.iter().find(|(k, _)| k == n).unwrap().1;
+        let err = (get("power_w") - exact).abs();
+        assert!(err > 1e-6 * exact, "noise must show: {err}");
+        assert!(
+            err < get("power_w_uncertainty"),
+            "{err} vs ±{}",
+            get("power_w_uncertainty")
+        );
+        assert!(e.run_point(&[pt("sample_rate_hz", 100.0)]).is_err());
     }
 
     #[test]

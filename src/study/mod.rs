@@ -38,6 +38,7 @@ pub mod design;
 pub mod experiment;
 pub mod figures;
 pub mod phase;
+pub mod precision;
 pub mod run;
 pub mod scenes;
 pub mod sensitivity;

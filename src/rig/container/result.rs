@@ -72,6 +72,14 @@ pub struct PointResult {
     pub steps: u64,
     /// DEM time step, s.
     pub time_step_s: f64,
+    /// Critical step t_crit of eq 6-17 on the settled bed's contacts at the start of
+    /// shaking (stiffness summed per body, tangential mode included), s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critical_time_step_s: Option<f64>,
+    /// `time_step_s` / `critical_time_step_s`: the safety factor actually used (the engine
+    /// refuses more than 0.8).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_step_fraction: Option<f64>,
     /// Particle-steps per second of the shaking phase.
     pub particle_steps_per_s: f64,
     /// Wall-clock time of the point, s.

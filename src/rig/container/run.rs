@@ -98,6 +98,9 @@ pub fn run_point(
         .bed
         .world(prep.walls.clone(), prep.escape.clone(), dt_req)?;
     let dt = world.dt;
+    // eq 6-17 on the settled bed's contacts at the start of shaking (what the step is
+    // measured against in a work–precision study)
+    let critical_dt = world.step_limit().map(|l| l.critical_s);
     let amp = p.amplitude_m();
     let motion = Sinusoid {
         amplitude_m: amp,
@@ -344,6 +347,8 @@ pub fn run_point(
         sliding_fraction: stats.map(|s| s.sliding_fraction()),
         steps: nsteps,
         time_step_s: dt,
+        critical_time_step_s: critical_dt,
+        time_step_fraction: critical_dt.map(|c| dt / c),
         particle_steps_per_s: (nsteps as f64 * world.len() as f64) / shake_s.max(1e-12),
         run_time_s: sw.seconds(),
         reference_power_w: p.reference_power_w,

@@ -432,7 +432,7 @@ pub fn simulate(
     let ex = &scene.excitation;
     let fs = sensors.sample_rate_hz;
     let wmax = model.omega_max();
-    let base = ((wmax / fs) / 0.2).ceil().max(1.0) as usize;
+    let base = ((wmax / fs) / scene.integration.omega_dt).ceil().max(1.0) as usize;
     let sub = base * substep_factor.max(1);
     let dt = 1.0 / (fs * sub as f64);
     let t_start = (ex.ramp_cycles + ex.settle_cycles) / ex.frequency_hz;

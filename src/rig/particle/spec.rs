@@ -32,6 +32,9 @@ pub struct ParticleRigScene {
     /// How the analyst processes the trace (what they believe about the rig).
     #[serde(default)]
     pub analysis: AnalysisSpec,
+    /// The integrator's step rule.
+    #[serde(default)]
+    pub integration: IntegrationSpec,
     /// Thesis values to print beside the results (optional).
     #[serde(default)]
     pub reference: Option<Reference>,
@@ -255,6 +258,29 @@ impl SensorsSpec {
     }
 }
 
+/// The integrator's step: classical RK4 with `n` sub-steps per sample, the smallest `n` with
+/// `ω_max Δt ≤ omega_dt` (ω_max the highest angular frequency of the linearised rig).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegrationSpec {
+    /// Bound on ω_max Δt (default 0.2; RK4 is stable to 2.8, accurate to ~1e-5 per cycle
+    /// of the stiffest mode at 0.2).
+    #[serde(default = "d_omega_dt")]
+    pub omega_dt: f64,
+}
+
+fn d_omega_dt() -> f64 {
+    0.2
+}
+
+impl Default for IntegrationSpec {
+    fn default() -> Self {
+        Self {
+            omega_dt: d_omega_dt(),
+        }
+    }
+}
+
 /// What the analyst believes about the rig when applying eq 5-18.
 #[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -329,6 +355,13 @@ impl ParticleRigScene {
             return Err(bad(
                 "kind",
                 format!("expected \"particle-rig\", got \"{}\"", self.kind),
+            ));
+        }
+        let o = self.integration.omega_dt;
+        if !(o.is_finite() && o > 0.0 && o <= 2.0) {
+            return Err(bad(
+                "integration.omega_dt",
+                format!("must be in (0, 2] (RK4 is unstable beyond 2.8), got {o}"),
             ));
         }
         let e = &self.excitation;
