@@ -12,12 +12,13 @@
 //! contact point relative to a's (eq 6-3, 6-4). The force on b is f_n·n + F_s (+ dashpots),
 //! on a its opposite. A wall has an inward unit normal m and plays the role of a.
 
+use super::forces::{self, Acc, Fault, ForceSums, Kin};
+pub use super::forces::{DOMAINS, PARALLEL_MIN_PARTICLES};
 use super::ledger::Ledger;
 use super::motion::Motion;
 use super::params::{ContactOptions, PairParams, ShearRotation};
 use crate::contact::law::{
-    Bodies, Coeffs, ContactLaw, Dissipation, NormalLaw, NormalState, NormalStep, TangentialLaw,
-    TangentialState,
+    Bodies, Coeffs, ContactLaw, NormalLaw, NormalState, NormalStep, TangentialLaw, TangentialState,
 };
 use crate::contact::{LinearLaw, TensionMode};
 use crate::error::{Error, Result};
@@ -75,7 +76,7 @@ pub struct Pair<L: ContactLaw = LinearLaw> {
     #[serde(flatten)]
     pub tangential: TangentialState<L>,
     #[serde(skip)]
-    coeffs: Coeffs<L>,
+    pub(super) coeffs: Coeffs<L>,
 }
 
 impl<L: ContactLaw> Pair<L> {
@@ -439,11 +440,7 @@ pub struct World<L: ContactLaw = LinearLaw> {
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
     wall_coeffs: Vec<Coeffs<L>>,
-    force: Vec<V3>,
-    torque: Vec<V3>,
-    f_dn: Vec<V3>,
-    f_ds: Vec<V3>,
-    t_ds: Vec<V3>,
+    acc: Vec<Acc>,
     /// Gravity, m/s².
     pub gravity: V3,
     /// Particle–particle contact law.
@@ -490,6 +487,48 @@ pub struct World<L: ContactLaw = LinearLaw> {
     pub limit: Option<StepLimit>,
     single: Option<StepLimit>,
     single_dirty: bool,
+    /// Worker threads the force pass and the update may use (the result does not depend
+    /// on it; beds below [`PARALLEL_MIN_PARTICLES`] run on one). Default: the current
+    /// rayon pool's size (`--threads`), capped at the machine's available parallelism.
+    pub threads: usize,
+    /// First particle of each force domain, and the particle count ([`super::forces`]).
+    domains: Vec<usize>,
+    /// First pair of each class in `pairs`: the domains' own pairs, then the crossing ones,
+    /// then the end.
+    pair_starts: Vec<usize>,
+}
+
+/// The default thread count of a world: the current rayon pool's size (the global pool
+/// follows `--threads`), capped at the machine's available parallelism (asking for more
+/// threads than cores only adds switching; the result is the same on any count).
+pub fn default_threads() -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    rayon::current_num_threads().clamp(1, cores)
+}
+
+/// The force domains of a bed of `n` particles: their first particles and `n`
+/// ([`super::forces`]).
+fn domain_starts(n: usize) -> Vec<usize> {
+    let k = if n >= PARALLEL_MIN_PARTICLES {
+        DOMAINS
+    } else {
+        1
+    };
+    (0..=k).map(|d| d * n / k).collect()
+}
+
+/// The class of pair (i, j), i < j: the domain holding both, or `domains.len() - 1` (one
+/// past the last domain) for a pair that crosses a boundary.
+#[inline]
+fn pair_class(domains: &[usize], i: u32, j: u32) -> usize {
+    let k = domains.len() - 1;
+    let of = |p: u32| domains[1..k].partition_point(|&s| s <= p as usize);
+    let (di, dj) = (of(i), of(j));
+    if di == dj {
+        di
+    } else {
+        k
+    }
 }
 
 fn sim_err(time_s: f64, particle: Option<usize>, message: String) -> Error {
@@ -505,7 +544,7 @@ fn sim_err(time_s: f64, particle: Option<usize>, message: String) -> Error {
 /// spheres), by the scene's [`ShearRotation`] policy. The contact laws work in the plane
 /// they are given; this geometry is the engine's.
 #[inline(always)]
-fn carry_shear(
+pub(super) fn carry_shear(
     mut fs: V3,
     n_old: &V3,
     n: &V3,
@@ -541,6 +580,134 @@ fn carry_shear(
         }
     }
     fs
+}
+
+/// Everything the leapfrog update of one domain reads.
+struct MoveCtx<'a> {
+    mass: &'a [f64],
+    inv_mass: &'a [f64],
+    inv_inertia: &'a [f64],
+    acc: &'a [Acc],
+    g: V3,
+    dt: f64,
+    alpha: f64,
+    rotation: bool,
+    escape: &'a [Wall],
+    box_next: V3,
+}
+
+/// Sums of one domain's update, in particle order.
+struct MoveSums {
+    ke_t: f64,
+    ke_r: f64,
+    pe: f64,
+    w_dn: f64,
+    w_ds: f64,
+    w_local: f64,
+    ub_sum: f64,
+    ub_max: f64,
+    /// The first particle found outside an escape plane.
+    escaped: Option<usize>,
+}
+
+impl MoveSums {
+    /// Add the next domain's sums.
+    fn join(&mut self, o: &MoveSums) {
+        self.ke_t += o.ke_t;
+        self.ke_r += o.ke_r;
+        self.pe += o.pe;
+        self.w_dn += o.w_dn;
+        self.w_ds += o.w_ds;
+        self.w_local += o.w_local;
+        self.ub_sum += o.ub_sum;
+        self.ub_max = self.ub_max.max(o.ub_max);
+        self.escaped = self.escaped.or(o.escaped);
+    }
+}
+
+impl MoveCtx<'_> {
+    /// The leapfrog update (eq 6-14, 6-15, 6-16) of particles `off..off + pos.len()` with
+    /// their work terms at the mid-step velocity; `Err(i)` names a particle whose force is
+    /// not finite.
+    fn integrate(
+        &self,
+        off: usize,
+        pos: &mut [V3],
+        vel: &mut [V3],
+        omega: &mut [V3],
+    ) -> std::result::Result<MoveSums, usize> {
+        let (g, dt, alpha) = (self.g, self.dt, self.alpha);
+        let mut s = MoveSums {
+            ke_t: 0.0,
+            ke_r: 0.0,
+            pe: 0.0,
+            w_dn: 0.0,
+            w_ds: 0.0,
+            w_local: 0.0,
+            ub_sum: 0.0,
+            ub_max: 0.0,
+            escaped: None,
+        };
+        let range = off..off + pos.len();
+        let bodies = self.mass[range.clone()]
+            .iter()
+            .zip(&self.inv_mass[range.clone()])
+            .zip(&self.inv_inertia[range.clone()])
+            .zip(&self.acc[range]);
+        let state = pos.iter_mut().zip(vel.iter_mut()).zip(omega.iter_mut());
+        for (li, (((x, v), w), (((m, inv_m), inv_i), a))) in state.zip(bodies).enumerate() {
+            let i = off + li;
+            let f = a.force;
+            if !(f.iter().all(|v| v.is_finite())) || !a.torque.iter().all(|v| v.is_finite()) {
+                return Err(i);
+            }
+            let (m, inv_m, inv_i) = (*m, *inv_m, *inv_i);
+            let unbalanced = f + g * m;
+            let ub = unbalanced.norm();
+            s.ub_sum += ub;
+            s.ub_max = s.ub_max.max(ub);
+            let v_old = *v;
+            s.ke_t += 0.5 * m * v_old.norm_squared();
+            s.pe -= m * g.dot(&(*x - v_old * (0.5 * dt)));
+            let mut ftot = unbalanced;
+            let mut fl = V3::zeros();
+            if alpha > 0.0 {
+                // PFC local damping: −α|F_k| sign(v_k) per component (packing only).
+                fl = V3::from_fn(|k, _| -alpha * ftot[k].abs() * v_old[k].signum());
+                ftot += fl;
+            }
+            let v_new = v_old + ftot * (inv_m * dt);
+            let vbar = 0.5 * (v_old + v_new);
+            s.w_local -= fl.dot(&vbar) * dt;
+            s.w_dn += a.f_dn.dot(&vbar);
+            s.w_ds += a.f_ds.dot(&vbar);
+            let x_new = *x + v_new * dt;
+            *v = v_new;
+            *x = x_new;
+            if self.rotation {
+                let w_old = *w;
+                s.ke_r += 0.5 / inv_i * w_old.norm_squared();
+                let mut tq = a.torque;
+                let mut tl = V3::zeros();
+                if alpha > 0.0 {
+                    tl = V3::from_fn(|k, _| -alpha * tq[k].abs() * w_old[k].signum());
+                    tq += tl;
+                }
+                let w_new = w_old + tq * (inv_i * dt);
+                let wbar = 0.5 * (w_old + w_new);
+                s.w_local -= tl.dot(&wbar) * dt;
+                s.w_ds += a.t_ds.dot(&wbar);
+                *w = w_new;
+            }
+            if s.escaped.is_none() {
+                let rel = x_new - self.box_next;
+                if self.escape.iter().any(|e| e.normal.dot(&rel) < e.offset) {
+                    s.escaped = Some(i);
+                }
+            }
+        }
+        Ok(s)
+    }
 }
 
 impl World<LinearLaw> {
@@ -607,11 +774,7 @@ impl<L: ContactLaw> World<L> {
                 .zip(&spec.masses)
                 .map(|(r, m)| pw.coefficients(&Bodies::sphere_wall(*r, *m)))
                 .collect(),
-            force: vec![V3::zeros(); n],
-            torque: vec![V3::zeros(); n],
-            f_dn: vec![V3::zeros(); n],
-            f_ds: vec![V3::zeros(); n],
-            t_ds: vec![V3::zeros(); n],
+            acc: vec![Acc::default(); n],
             gravity: spec.gravity,
             pp: spec.pp,
             pw: spec.pw,
@@ -643,6 +806,9 @@ impl<L: ContactLaw> World<L> {
             limit: None,
             single: None,
             single_dirty: true,
+            threads: default_threads(),
+            domains: domain_starts(n),
+            pair_starts: Vec::new(),
             pos: spec.positions,
             radius: spec.radii,
             mass: spec.masses,
@@ -748,6 +914,41 @@ impl<L: ContactLaw> World<L> {
             ));
         }
         Ok(())
+    }
+
+    /// Bytes this world holds on the heap (its arrays' capacities: particles, contact
+    /// table, wall contacts), for the memory-per-particle figure of `grainrig bench`.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let v3 = size_of::<V3>();
+        let per_particle = [&self.pos, &self.vel, &self.omega, &self.ref_pos]
+            .iter()
+            .map(|v| v.capacity() * v3)
+            .sum::<usize>()
+            + [
+                &self.radius,
+                &self.mass,
+                &self.inv_mass,
+                &self.inv_inertia,
+                &self.ref_radius,
+            ]
+            .iter()
+            .map(|v| v.capacity() * size_of::<f64>())
+            .sum::<usize>();
+        per_particle
+            + self.acc.capacity() * size_of::<Acc>()
+            + self.wall_coeffs.capacity() * size_of::<Coeffs<L>>()
+            + self.wall_contacts.capacity() * size_of::<WallContact<L>>()
+            + self
+                .pairs
+                .as_ref()
+                .map_or(0, |p| p.capacity() * size_of::<Pair<L>>())
+    }
+
+    /// Number of force domains ([`super::forces`]): 1 below [`PARALLEL_MIN_PARTICLES`]
+    /// particles, else [`DOMAINS`].
+    pub fn domain_count(&self) -> usize {
+        self.domains.len() - 1
     }
 
     /// Number of particles.
@@ -885,17 +1086,24 @@ impl<L: ContactLaw> World<L> {
                 }
             }
         }
-        pairs.sort_unstable_by_key(|p| (p.i, p.j));
-        // Carry the history over (both lists sorted by (i, j)).
+        let dom = &self.domains;
+        let key = |p: &Pair<L>| (pair_class(dom, p.i, p.j), p.i, p.j);
+        pairs.sort_unstable_by_key(key);
+        // Carry the history over (both lists sorted by class, then (i, j)).
         let mut k = 0;
         for p in pairs.iter_mut() {
-            while k < old.len() && (old[k].i, old[k].j) < (p.i, p.j) {
+            let kp = key(p);
+            while k < old.len() && key(&old[k]) < kp {
                 k += 1;
             }
-            if k < old.len() && (old[k].i, old[k].j) == (p.i, p.j) {
+            if k < old.len() && key(&old[k]) == kp {
                 p.take_history(&old[k]);
             }
         }
+        let classes = dom.len();
+        self.pair_starts.clear();
+        self.pair_starts
+            .extend((0..=classes).map(|c| pairs.partition_point(|p| key(p).0 < c)));
         self.pairs = Some(pairs);
         self.ref_pos.clone_from(&self.pos);
         self.ref_radius.clone_from(&self.radius);
@@ -904,14 +1112,17 @@ impl<L: ContactLaw> World<L> {
     /// Restore contact history (e.g. from a checkpoint) for pairs that are in the list.
     pub fn restore_pairs(&mut self, saved: &[Pair<L>]) {
         if let Some(pairs) = self.pairs.as_mut() {
+            let dom = &self.domains;
+            let key = |p: &Pair<L>| (pair_class(dom, p.i, p.j), p.i, p.j);
             let mut sorted: Vec<Pair<L>> = saved.to_vec();
-            sorted.sort_unstable_by_key(|p| (p.i, p.j));
+            sorted.sort_unstable_by_key(key);
             let mut k = 0;
             for p in pairs.iter_mut() {
-                while k < sorted.len() && (sorted[k].i, sorted[k].j) < (p.i, p.j) {
+                let kp = key(p);
+                while k < sorted.len() && key(&sorted[k]) < kp {
                     k += 1;
                 }
-                if k < sorted.len() && (sorted[k].i, sorted[k].j) == (p.i, p.j) {
+                if k < sorted.len() && key(&sorted[k]) == kp {
                     p.take_history(&sorted[k]);
                 }
             }
@@ -933,6 +1144,10 @@ impl<L: ContactLaw> World<L> {
 
     /// Advance one step: forces at tₙ, box to Xₙ₊₁ from the driver, leapfrog update
     /// (eq 6-14..6-16), ledger. Errors name the particle and the time.
+    ///
+    /// The force pass and the update run per domain ([`super::forces`]): on two threads
+    /// for beds of at least [`PARALLEL_MIN_PARTICLES`] particles when [`Self::threads`] > 1,
+    /// with the same bits as on one.
     pub fn step(&mut self, driver: &mut dyn BoxDriver) -> Result<()> {
         let rebuild = self.needs_rebuild();
         if rebuild {
@@ -944,211 +1159,79 @@ impl<L: ContactLaw> World<L> {
         }
         let dt = self.dt;
         let t = self.time;
-        for v in [
-            &mut self.force,
-            &mut self.torque,
-            &mut self.f_dn,
-            &mut self.f_ds,
-            &mut self.t_ds,
-        ] {
-            v.iter_mut().for_each(|x| *x = V3::zeros());
-        }
-        let mut stats = StepStats::default();
-        // Work the laws know at the force pass (slip); the dashpot forces they return are
-        // booked below at the mid-step velocity.
-        let mut known = Dissipation::default();
-        let mut spring_n = 0.0;
-        let mut spring_s = 0.0;
-        let rot_mode = self.shear_rotation;
-
-        // ---- particle–particle contacts ----
-        if let Some(pairs) = self.pairs.as_mut() {
-            let law = self.pp;
-            let (nlaw, tlaw) = (law.normal(), law.tangential());
-            let shear = tlaw.active();
-            for p in pairs.iter_mut() {
-                let (a, b) = (p.i as usize, p.j as usize);
-                let d = self.pos[b] - self.pos[a];
-                let dist2 = d.norm_squared();
-                let rsum = self.radius[a] + self.radius[b];
-                if dist2 >= rsum * rsum || dist2.is_nan() {
-                    if p.touching {
-                        // The contact opened this step.
-                        p.touching = false;
-                        let (cn, ct) = &p.coeffs;
-                        let dist = dist2.sqrt();
-                        if shear {
-                            // Its tangential state slides back at zero normal force: the
-                            // kinematics of this step, as for a touching contact.
-                            let n = d / dist;
-                            let delta = rsum - dist;
-                            let ra = self.radius[a] - 0.5 * delta;
-                            let rb = self.radius[b] - 0.5 * delta;
-                            let wsum = self.omega[a] * ra + self.omega[b] * rb;
-                            let u = self.vel[b] - self.vel[a] - wsum.cross(&n);
-                            let ut = u - n * u.dot(&n);
-                            let (n_old, wa, wb) = (p.n, &self.omega[a], &self.omega[b]);
-                            L::Tangential::transport(&mut p.tangential, |fs| {
-                                carry_shear(fs, &n_old, &n, wa, wb, dt, rot_mode)
-                            });
-                            tlaw.separate(ct, &mut p.tangential, &ut, dt, &mut known);
-                        } else {
-                            p.tangential = Default::default();
-                        }
-                        spring_n += nlaw.separate(cn, &mut p.normal, rsum - dist);
-                    }
-                    nlaw.apart(&mut p.normal);
-                    if dist2.is_nan() {
-                        return Err(sim_err(
-                            t,
-                            Some(a),
-                            format!("non-finite position (pair with particle {b})"),
-                        ));
-                    }
-                    continue;
-                }
-                let dist = dist2.sqrt();
-                let n = d / dist;
-                let delta = rsum - dist;
-                let ra = self.radius[a] - 0.5 * delta;
-                let rb = self.radius[b] - 0.5 * delta;
-                let wsum = self.omega[a] * ra + self.omega[b] * rb;
-                let u = self.vel[b] - self.vel[a] - wsum.cross(&n);
-                let un = u.dot(&n);
-                let (cn, ct) = &p.coeffs;
-                let ns = nlaw.step(cn, &mut p.normal, delta, -un, dt, &mut known);
-                spring_n += ns.stored_j;
-                stats.pp_contacts += 1;
-                stats.normal_force_sum_n += ns.force_n.abs();
-                let mut fb = n * ns.force_n;
-                let fdn = n * ns.damping_n;
-                let mut fds = V3::zeros();
-                if shear {
-                    let ut = u - n * un;
-                    // Carry the stored shear state into the new tangent plane.
-                    if p.touching {
-                        let (n_old, wa, wb) = (p.n, &self.omega[a], &self.omega[b]);
-                        L::Tangential::transport(&mut p.tangential, |fs| {
-                            carry_shear(fs, &n_old, &n, wa, wb, dt, rot_mode)
-                        });
-                    } else {
-                        p.tangential = Default::default();
-                    }
-                    let ts = tlaw.step(ct, &mut p.tangential, &ut, &ns, dt, &mut known);
-                    if ts.sliding {
-                        stats.sliding_contacts += 1;
-                    }
-                    spring_s += ts.stored_j;
-                    fds = ts.damping;
-                    let ft = ts.force;
-                    fb += ft;
-                    let tq = n.cross(&ft);
-                    self.torque[a] -= tq * ra;
-                    self.torque[b] -= tq * rb;
-                    let tqd = n.cross(&fds);
-                    self.t_ds[a] -= tqd * ra;
-                    self.t_ds[b] -= tqd * rb;
-                }
-                p.n = n;
-                p.touching = true;
-                self.force[b] += fb;
-                self.force[a] -= fb;
-                self.f_dn[b] += fdn;
-                self.f_dn[a] -= fdn;
-                self.f_ds[b] += fds;
-                self.f_ds[a] -= fds;
-            }
-        }
-
-        // ---- particle–wall contacts ----
-        let vw = (self.box_x - self.box_x_prev) / dt;
+        let n = self.pos.len();
         let nw = self.walls.len();
-        let mut wall_total = V3::zeros();
-        let mut wall_dn = V3::zeros();
-        let mut wall_ds = V3::zeros();
-        {
-            let law = self.pw;
-            let (nlaw, tlaw) = (law.normal(), law.tangential());
-            let shear = tlaw.active();
-            for i in 0..self.pos.len() {
-                let rel = self.pos[i] - self.box_x;
-                let (cn, ct) = &self.wall_coeffs[i];
-                for w in 0..nw {
-                    let wall = self.walls[w];
-                    let dw = wall.normal.dot(&rel) - wall.offset;
-                    let c = &mut self.wall_contacts[i * nw + w];
-                    let r = self.radius[i];
-                    if dw < 0.0 && self.wall_escape[w] {
-                        return Err(sim_err(
-                            t,
-                            Some(i),
-                            format!(
-                                "particle {i} left the box during {} (its centre passed through wall {w}; centre at ({:.4}, {:.4}, {:.4}) m in the box frame)",
-                                self.phase, rel.x, rel.y, rel.z
-                            ),
-                        ));
-                    }
-                    if dw >= r || dw.is_nan() {
-                        if c.touching {
-                            // The contact opened this step (see the pair loop).
-                            c.touching = false;
-                            let delta = r - dw;
-                            if shear {
-                                let m = wall.normal;
-                                let rp = r - 0.5 * delta;
-                                let u = self.vel[i] - vw + m.cross(&self.omega[i]) * rp;
-                                let ut = u - m * u.dot(&m);
-                                L::Tangential::transport(&mut c.tangential, |fs| {
-                                    fs - m * fs.dot(&m)
-                                });
-                                tlaw.separate(ct, &mut c.tangential, &ut, dt, &mut known);
-                            } else {
-                                c.tangential = Default::default();
-                            }
-                            spring_n += nlaw.separate(cn, &mut c.normal, delta);
-                        }
-                        nlaw.apart(&mut c.normal);
-                        continue;
-                    }
-                    let m = wall.normal;
-                    let delta = r - dw;
-                    let rp = r - 0.5 * delta;
-                    let u = self.vel[i] - vw + m.cross(&self.omega[i]) * rp;
-                    let un = u.dot(&m);
-                    let ns = nlaw.step(cn, &mut c.normal, delta, -un, dt, &mut known);
-                    spring_n += ns.stored_j;
-                    c.touching = true;
-                    stats.pw_contacts += 1;
-                    stats.normal_force_sum_n += ns.force_n.abs();
-                    let mut f = m * ns.force_n;
-                    let fdn = m * ns.damping_n;
-                    let mut fds = V3::zeros();
-                    if shear {
-                        let ut = u - m * un;
-                        // A wall's normal does not turn: only remove any normal drift.
-                        L::Tangential::transport(&mut c.tangential, |fs| fs - m * fs.dot(&m));
-                        let ts = tlaw.step(ct, &mut c.tangential, &ut, &ns, dt, &mut known);
-                        if ts.sliding {
-                            stats.sliding_contacts += 1;
-                        }
-                        spring_s += ts.stored_j;
-                        fds = ts.damping;
-                        let ft = ts.force;
-                        f += ft;
-                        // torque = r × F with r = −rp·m
-                        self.torque[i] -= m.cross(&ft) * rp;
-                        self.t_ds[i] -= m.cross(&fds) * rp;
-                    }
-                    self.force[i] += f;
-                    self.f_dn[i] += fdn;
-                    self.f_ds[i] += fds;
-                    wall_total += f;
-                    wall_dn += fdn;
-                    wall_ds += fds;
-                }
+        let split = self.domains.len() == 3;
+        let par = split && self.threads > 1;
+
+        // ---- forces at tₙ: each domain's pairs and walls, then the crossing pairs ----
+        let kin = Kin {
+            pos: &self.pos,
+            vel: &self.vel,
+            omega: &self.omega,
+            radius: &self.radius,
+            pp: &self.pp,
+            pw: &self.pw,
+            rot_mode: self.shear_rotation,
+            dt,
+            walls: &self.walls,
+            wall_escape: &self.wall_escape,
+            wall_coeffs: &self.wall_coeffs,
+            box_x: self.box_x,
+            vw: (self.box_x - self.box_x_prev) / dt,
+        };
+        let mut no_pairs: [Pair<L>; 0] = [];
+        let pairs: &mut [Pair<L>] = match self.pairs.as_mut() {
+            Some(p) => p.as_mut_slice(),
+            None => &mut no_pairs,
+        };
+        let ps = &self.pair_starts;
+        let at = |c: usize| ps.get(c).copied().unwrap_or(0);
+        let forces = if split {
+            let s1 = self.domains[1];
+            let (own, cross) = pairs.split_at_mut(at(2));
+            let (p0, p1) = own.split_at_mut(at(1));
+            let (a0, a1) = self.acc.split_at_mut(s1);
+            let (w0, w1) = self.wall_contacts.split_at_mut(s1 * nw);
+            let kin = &kin;
+            let mut job0 = move || forces::domain_forces(kin, p0, w0, a0, 0);
+            let mut job1 = move || forces::domain_forces(kin, p1, w1, a1, s1);
+            let (r0, r1) = if par {
+                rayon::join(job0, job1)
+            } else {
+                (job0(), job1())
+            };
+            r0.and_then(|mut s| {
+                s.join(&r1?);
+                let mut sc = ForceSums::default();
+                forces::pair_forces(kin, cross, &mut self.acc, 0, &mut sc)?;
+                s.join(&sc);
+                Ok(s)
+            })
+        } else {
+            forces::domain_forces(&kin, pairs, &mut self.wall_contacts, &mut self.acc, 0)
+        };
+        let fs = match forces {
+            Ok(s) => s,
+            Err(Fault::NanPair { a, b }) => {
+                return Err(sim_err(
+                    t,
+                    Some(a),
+                    format!("non-finite position (pair with particle {b})"),
+                ))
             }
-        }
-        self.force_on_box = -wall_total;
+            Err(Fault::ThroughWall { i, w, rel }) => {
+                return Err(sim_err(
+                    t,
+                    Some(i),
+                    format!(
+                        "particle {i} left the box during {} (its centre passed through wall {w}; centre at ({:.4}, {:.4}, {:.4}) m in the box frame)",
+                        self.phase, rel.x, rel.y, rel.z
+                    ),
+                ))
+            }
+        };
+        self.force_on_box = -fs.wall_total;
 
         // ---- box to X_{n+1} ----
         let box_next = driver.next_displacement(t + dt, &self.force_on_box);
@@ -1158,17 +1241,42 @@ impl<L: ContactLaw> World<L> {
         let vw_bar = (box_next - self.box_x_prev) / (2.0 * dt);
 
         // ---- leapfrog update (eq 6-14, 6-15, 6-16) and ledger ----
-        let g = self.gravity;
-        let mut ke_t = 0.0;
-        let mut ke_r = 0.0;
-        let mut pe = 0.0;
-        let mut w_dn = 0.0;
-        let mut w_ds = 0.0;
-        let mut w_local = 0.0;
-        let alpha = self.local_damping;
-        for i in 0..self.pos.len() {
-            let f = self.force[i];
-            if !(f.iter().all(|v| v.is_finite())) || !self.torque[i].iter().all(|v| v.is_finite()) {
+        let mv = MoveCtx {
+            mass: &self.mass,
+            inv_mass: &self.inv_mass,
+            inv_inertia: &self.inv_inertia,
+            acc: &self.acc,
+            g: self.gravity,
+            dt,
+            alpha: self.local_damping,
+            rotation: self.rotation,
+            escape: &self.escape,
+            box_next,
+        };
+        let moved = if split {
+            let s1 = self.domains[1];
+            let (x0, x1) = self.pos.split_at_mut(s1);
+            let (v0, v1) = self.vel.split_at_mut(s1);
+            let (o0, o1) = self.omega.split_at_mut(s1);
+            let mv = &mv;
+            let mut job0 = move || mv.integrate(0, x0, v0, o0);
+            let mut job1 = move || mv.integrate(s1, x1, v1, o1);
+            let (r0, r1) = if par {
+                rayon::join(job0, job1)
+            } else {
+                (job0(), job1())
+            };
+            r0.and_then(|mut m| {
+                m.join(&r1?);
+                Ok(m)
+            })
+        } else {
+            mv.integrate(0, &mut self.pos, &mut self.vel, &mut self.omega)
+        };
+        let m = match moved {
+            Ok(m) => m,
+            Err(i) => {
+                let f = self.acc[i].force;
                 return Err(sim_err(
                     t,
                     Some(i),
@@ -1178,53 +1286,16 @@ impl<L: ContactLaw> World<L> {
                     ),
                 ));
             }
-            let m = self.mass[i];
-            let unbalanced = f + g * m;
-            let ub = unbalanced.norm();
-            stats.unbalanced_force_sum_n += ub;
-            stats.unbalanced_force_max_n = stats.unbalanced_force_max_n.max(ub);
-            let v_old = self.vel[i];
-            ke_t += 0.5 * m * v_old.norm_squared();
-            pe -= m * g.dot(&(self.pos[i] - v_old * (0.5 * dt)));
-            let mut ftot = unbalanced;
-            let mut fl = V3::zeros();
-            if alpha > 0.0 {
-                // PFC local damping: −α|F_k| sign(v_k) per component (packing only).
-                fl = V3::from_fn(|k, _| -alpha * ftot[k].abs() * v_old[k].signum());
-                ftot += fl;
-            }
-            let v_new = v_old + ftot * (self.inv_mass[i] * dt);
-            let vbar = 0.5 * (v_old + v_new);
-            w_local -= fl.dot(&vbar) * dt;
-            w_dn += self.f_dn[i].dot(&vbar);
-            w_ds += self.f_ds[i].dot(&vbar);
-            let x_new = self.pos[i] + v_new * dt;
-            self.vel[i] = v_new;
-            self.pos[i] = x_new;
-            if self.rotation {
-                let w_old = self.omega[i];
-                ke_r += 0.5 / self.inv_inertia[i] * w_old.norm_squared();
-                let mut tq = self.torque[i];
-                let mut tl = V3::zeros();
-                if alpha > 0.0 {
-                    tl = V3::from_fn(|k, _| -alpha * tq[k].abs() * w_old[k].signum());
-                    tq += tl;
-                }
-                let w_new = w_old + tq * (self.inv_inertia[i] * dt);
-                let wbar = 0.5 * (w_old + w_new);
-                w_local -= tl.dot(&wbar) * dt;
-                w_ds += self.t_ds[i].dot(&wbar);
-                self.omega[i] = w_new;
-            }
-        }
+        };
+        debug_assert!(n == self.pos.len());
         // State at tₙ₋½ (KE at vₙ₋½, PE at the mid position, staggered springs) with the works
         // through step n − 1: the consistent pair reported as `ledger`.
         let l = &mut self.running;
-        l.kinetic_translational_j = ke_t;
-        l.kinetic_rotational_j = ke_r;
-        l.gravitational_j = pe;
-        l.spring_normal_j = spring_n;
-        l.spring_shear_j = spring_s;
+        l.kinetic_translational_j = m.ke_t;
+        l.kinetic_rotational_j = m.ke_r;
+        l.gravitational_j = m.pe;
+        l.spring_normal_j = fs.spring_n;
+        l.spring_shear_j = fs.spring_s;
         l.time_s = t - 0.5 * dt;
         if self.ledger_pending {
             l.reset();
@@ -1233,34 +1304,38 @@ impl<L: ContactLaw> World<L> {
         self.ledger = *l;
         // Per mechanism: what the laws reported — work known at the force pass, plus their
         // dashpot forces' work at the mid-step velocities (relative to the moving walls).
+        let known = fs.known;
         l.friction_j += known.friction_j;
-        l.viscous_normal_j += (wall_dn.dot(&vw_bar) - w_dn) * dt;
+        l.viscous_normal_j += (fs.wall_dn.dot(&vw_bar) - m.w_dn) * dt;
         l.viscous_normal_j += known.normal_viscous_j;
-        l.viscous_shear_j += (wall_ds.dot(&vw_bar) - w_ds) * dt;
+        l.viscous_shear_j += (fs.wall_ds.dot(&vw_bar) - m.w_ds) * dt;
         l.viscous_shear_j += known.shear_viscous_j;
-        l.local_damping_j += w_local;
-        l.wall_work_j += wall_total.dot(&vw_bar) * dt;
+        l.local_damping_j += m.w_local;
+        l.wall_work_j += fs.wall_total.dot(&vw_bar) * dt;
         self.box_x_prev = self.box_x;
         self.box_x = box_next;
         self.time = t + dt;
         self.steps += 1;
-        self.stats = stats;
+        self.stats = StepStats {
+            pp_contacts: fs.pp_contacts,
+            pw_contacts: fs.pw_contacts,
+            sliding_contacts: fs.sliding,
+            normal_force_sum_n: fs.normal_force_sum,
+            unbalanced_force_sum_n: m.ub_sum,
+            unbalanced_force_max_n: m.ub_max,
+        };
 
-        // ---- escape check ----
-        for i in 0..self.pos.len() {
+        // ---- escape check (found during the update) ----
+        if let Some(i) = m.escaped {
             let rel = self.pos[i] - self.box_x;
-            for e in &self.escape {
-                if e.normal.dot(&rel) < e.offset {
-                    return Err(sim_err(
-                        self.time,
-                        Some(i),
-                        format!(
-                            "particle {i} left the box during {} (centre at ({:.4}, {:.4}, {:.4}) m in the box frame)",
-                            self.phase, rel.x, rel.y, rel.z
-                        ),
-                    ));
-                }
-            }
+            return Err(sim_err(
+                self.time,
+                Some(i),
+                format!(
+                    "particle {i} left the box during {} (centre at ({:.4}, {:.4}, {:.4}) m in the box frame)",
+                    self.phase, rel.x, rel.y, rel.z
+                ),
+            ));
         }
         Ok(())
     }

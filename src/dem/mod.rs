@@ -35,11 +35,16 @@
 //! **Left out**: Hertz–Mindlin and viscoelastic contacts in scenes (the engine takes any
 //! [`crate::contact::ContactLaw`]; no other law implements it yet), rolling resistance,
 //! non-spherical particles,
-//! finite wall edges (walls are infinite planes), wall flexibility, parallel force loops
-//! (a 200-sphere bed is too small to gain from threads; runs are thread-count independent
-//! because the engine is sequential with a fixed contact order).
+//! finite wall edges (walls are infinite planes), wall flexibility.
+//!
+//! **Threads** ([`forces`]): beds of [`forces::PARALLEL_MIN_PARTICLES`] particles or more
+//! are split into two force domains that run on two threads; every sum has a fixed order,
+//! so the result is bit-identical on any thread count (a 200-sphere bed is one domain:
+//! threads do not pay there).
 
 pub mod engine;
+pub mod forces;
+pub mod lattice;
 pub mod ledger;
 pub mod motion;
 pub mod output;

@@ -1,0 +1,407 @@
+//! The force pass of [`World::step`](super::engine::World::step), split into domains so
+//! that both cores can share it without changing a bit of the result.
+//!
+//! **Domains.** The particles are split into [`DOMAINS`] contiguous index ranges once the
+//! bed reaches [`PARALLEL_MIN_PARTICLES`] particles (one domain below). The neighbour list
+//! is ordered by class: the pairs inside domain 0, those inside domain 1, …, then the pairs
+//! that cross a boundary. Each domain's own pairs and its particles' wall contacts only
+//! touch that domain's particles, so the domains run at the same time, each adding into
+//! its own particles' accumulators in neighbour-list order; the crossing pairs follow in
+//! one sequential pass; the sums (spring energies, dissipation, contact counts, wall
+//! force) are taken per domain in list order and joined in domain order, then the
+//! crossing pairs'. Nothing depends on which thread ran which domain or when: there are
+//! no float atomics and no order set by scheduling, so 1 and 2 threads give the same bits.
+//! The split depends only on the particle count, never on the thread count. With one
+//! domain the order of every addition is exactly that of a plain sequential loop over the
+//! list in (i, j) order followed by the walls, particle by particle.
+//!
+//! For the crossing pairs to be few, the particles of a large bed should be numbered
+//! along a space-filling curve ([`morton_order`]), so that an index range is a compact
+//! region of the bed.
+//!
+//! **Per contact.** The kinematics (eq 6-2..6-6), the transport of the stored shear state
+//! into the new tangent plane and the contact law's normal and tangential parts are the
+//! engine's ([`super::engine`] module docs); this file only orders the work.
+
+use super::engine::{carry_shear, Pair, Wall, WallContact};
+use super::params::ShearRotation;
+use crate::contact::law::{Coeffs, ContactLaw, Dissipation, NormalLaw, TangentialLaw};
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// Beds of at least this many particles are split into [`DOMAINS`] domains whose forces
+/// may be computed on different threads; smaller beds are one domain (threads do not pay:
+/// a 200-sphere step is about 8 µs, of the order of waking a second thread). Measured on
+/// this 2-core machine with `grainrig bench` (README, "DEM speed").
+pub const PARALLEL_MIN_PARTICLES: usize = 2000;
+
+/// Number of domains of a large bed (two: one per core of the target machine). Fixed, so
+/// that the result does not depend on the thread count.
+pub const DOMAINS: usize = 2;
+
+/// Per-particle force accumulators of one step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Acc {
+    /// Total contact force, N.
+    pub force: V3,
+    /// Total contact torque, N·m.
+    pub torque: V3,
+    /// Normal dashpot forces (for the viscous ledger), N.
+    pub f_dn: V3,
+    /// Shear dashpot forces, N.
+    pub f_ds: V3,
+    /// Torque of the shear dashpot forces, N·m.
+    pub t_ds: V3,
+}
+
+impl Default for Acc {
+    fn default() -> Self {
+        Acc {
+            force: V3::zeros(),
+            torque: V3::zeros(),
+            f_dn: V3::zeros(),
+            f_ds: V3::zeros(),
+            t_ds: V3::zeros(),
+        }
+    }
+}
+
+/// Sums of one domain's force pass (added in neighbour-list order, then the walls').
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ForceSums {
+    pub spring_n: f64,
+    pub spring_s: f64,
+    pub known: Dissipation,
+    pub pp_contacts: usize,
+    pub pw_contacts: usize,
+    pub sliding: usize,
+    pub normal_force_sum: f64,
+    pub wall_total: V3,
+    pub wall_dn: V3,
+    pub wall_ds: V3,
+}
+
+impl Default for ForceSums {
+    fn default() -> Self {
+        ForceSums {
+            spring_n: 0.0,
+            spring_s: 0.0,
+            known: Dissipation::default(),
+            pp_contacts: 0,
+            pw_contacts: 0,
+            sliding: 0,
+            normal_force_sum: 0.0,
+            wall_total: V3::zeros(),
+            wall_dn: V3::zeros(),
+            wall_ds: V3::zeros(),
+        }
+    }
+}
+
+impl ForceSums {
+    /// Add another domain's sums (callers join domains in a fixed order).
+    pub fn join(&mut self, o: &ForceSums) {
+        self.spring_n += o.spring_n;
+        self.spring_s += o.spring_s;
+        self.known += o.known;
+        self.pp_contacts += o.pp_contacts;
+        self.pw_contacts += o.pw_contacts;
+        self.sliding += o.sliding;
+        self.normal_force_sum += o.normal_force_sum;
+        self.wall_total += o.wall_total;
+        self.wall_dn += o.wall_dn;
+        self.wall_ds += o.wall_ds;
+    }
+}
+
+/// What stops a force pass.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Fault {
+    /// A pair's distance is not a number.
+    NanPair { a: usize, b: usize },
+    /// A particle's centre passed through a wall that is also an escape plane.
+    ThroughWall { i: usize, w: usize, rel: V3 },
+}
+
+/// Everything the force pass reads.
+pub(crate) struct Kin<'a, L: ContactLaw> {
+    pub pos: &'a [V3],
+    pub vel: &'a [V3],
+    pub omega: &'a [V3],
+    pub radius: &'a [f64],
+    pub pp: &'a L,
+    pub pw: &'a L,
+    pub rot_mode: ShearRotation,
+    pub dt: f64,
+    pub walls: &'a [Wall],
+    pub wall_escape: &'a [bool],
+    pub wall_coeffs: &'a [Coeffs<L>],
+    pub box_x: V3,
+    /// Wall velocity over the last step, m/s.
+    pub vw: V3,
+}
+
+/// The particle–particle contacts of `pairs`, adding into `acc` (which holds particles
+/// `off..off + acc.len()`) in list order.
+#[inline(always)]
+pub(crate) fn pair_forces<L: ContactLaw>(
+    k: &Kin<'_, L>,
+    pairs: &mut [Pair<L>],
+    acc: &mut [Acc],
+    off: usize,
+    s: &mut ForceSums,
+) -> Result<(), Fault> {
+    let (nlaw, tlaw) = (k.pp.normal(), k.pp.tangential());
+    let shear = tlaw.active();
+    let (dt, rot_mode) = (k.dt, k.rot_mode);
+    // Equal lengths and one range check per pair let the compiler drop the per-access
+    // bounds checks.
+    let np = k.pos.len();
+    let (pos, vel, omega, radius) = (k.pos, &k.vel[..np], &k.omega[..np], &k.radius[..np]);
+    let na = acc.len();
+    for p in pairs.iter_mut() {
+        let (a, b) = (p.i as usize, p.j as usize);
+        assert!(a < np && b < np && a >= off && b >= off && a - off < na && b - off < na);
+        let d = pos[b] - pos[a];
+        let dist2 = d.norm_squared();
+        let rsum = radius[a] + radius[b];
+        if dist2 >= rsum * rsum || dist2.is_nan() {
+            if p.touching {
+                // The contact opened this step.
+                p.touching = false;
+                let (cn, ct) = &p.coeffs;
+                let dist = dist2.sqrt();
+                if shear {
+                    // Its tangential state slides back at zero normal force: the
+                    // kinematics of this step, as for a touching contact.
+                    let n = d / dist;
+                    let delta = rsum - dist;
+                    let ra = radius[a] - 0.5 * delta;
+                    let rb = radius[b] - 0.5 * delta;
+                    let wsum = omega[a] * ra + omega[b] * rb;
+                    let u = vel[b] - vel[a] - wsum.cross(&n);
+                    let ut = u - n * u.dot(&n);
+                    let (n_old, wa, wb) = (p.n, &omega[a], &omega[b]);
+                    L::Tangential::transport(&mut p.tangential, |fs| {
+                        carry_shear(fs, &n_old, &n, wa, wb, dt, rot_mode)
+                    });
+                    tlaw.separate(ct, &mut p.tangential, &ut, dt, &mut s.known);
+                } else {
+                    p.tangential = Default::default();
+                }
+                s.spring_n += nlaw.separate(cn, &mut p.normal, rsum - dist);
+            }
+            nlaw.apart(&mut p.normal);
+            if dist2.is_nan() {
+                return Err(Fault::NanPair { a, b });
+            }
+            continue;
+        }
+        let dist = dist2.sqrt();
+        let n = d / dist;
+        let delta = rsum - dist;
+        let ra = radius[a] - 0.5 * delta;
+        let rb = radius[b] - 0.5 * delta;
+        let wsum = omega[a] * ra + omega[b] * rb;
+        let u = vel[b] - vel[a] - wsum.cross(&n);
+        let un = u.dot(&n);
+        let (cn, ct) = &p.coeffs;
+        let ns = nlaw.step(cn, &mut p.normal, delta, -un, dt, &mut s.known);
+        s.spring_n += ns.stored_j;
+        s.pp_contacts += 1;
+        s.normal_force_sum += ns.force_n.abs();
+        let mut fb = n * ns.force_n;
+        let fdn = n * ns.damping_n;
+        let mut fds = V3::zeros();
+        let (ia, ib) = (a - off, b - off);
+        if shear {
+            let ut = u - n * un;
+            // Carry the stored shear state into the new tangent plane.
+            if p.touching {
+                let (n_old, wa, wb) = (p.n, &omega[a], &omega[b]);
+                L::Tangential::transport(&mut p.tangential, |fs| {
+                    carry_shear(fs, &n_old, &n, wa, wb, dt, rot_mode)
+                });
+            } else {
+                p.tangential = Default::default();
+            }
+            let ts = tlaw.step(ct, &mut p.tangential, &ut, &ns, dt, &mut s.known);
+            if ts.sliding {
+                s.sliding += 1;
+            }
+            s.spring_s += ts.stored_j;
+            fds = ts.damping;
+            let ft = ts.force;
+            fb += ft;
+            let tq = n.cross(&ft);
+            let tqd = n.cross(&fds);
+            let aa = &mut acc[ia];
+            aa.torque -= tq * ra;
+            aa.t_ds -= tqd * ra;
+            let ab = &mut acc[ib];
+            ab.torque -= tq * rb;
+            ab.t_ds -= tqd * rb;
+        }
+        p.n = n;
+        p.touching = true;
+        let ab = &mut acc[ib];
+        ab.force += fb;
+        ab.f_dn += fdn;
+        ab.f_ds += fds;
+        let aa = &mut acc[ia];
+        aa.force -= fb;
+        aa.f_dn -= fdn;
+        aa.f_ds -= fds;
+    }
+    Ok(())
+}
+
+/// The wall contacts of particles `off..off + acc.len()` (their states `contacts`, one per
+/// wall per particle), adding into `acc` after the pairs.
+#[inline(always)]
+pub(crate) fn wall_forces<L: ContactLaw>(
+    k: &Kin<'_, L>,
+    contacts: &mut [WallContact<L>],
+    acc: &mut [Acc],
+    off: usize,
+    s: &mut ForceSums,
+) -> Result<(), Fault> {
+    let (nlaw, tlaw) = (k.pw.normal(), k.pw.tangential());
+    let shear = tlaw.active();
+    let dt = k.dt;
+    let nw = k.walls.len();
+    let vw = k.vw;
+    let m = acc.len();
+    let range = off..off + m;
+    let parts = k.pos[range.clone()]
+        .iter()
+        .zip(&k.vel[range.clone()])
+        .zip(&k.omega[range.clone()])
+        .zip(&k.radius[range.clone()])
+        .zip(&k.wall_coeffs[range]);
+    let escape = &k.wall_escape[..nw];
+    for (li, ((((xi, vi), wi), r), coeffs)) in parts.enumerate() {
+        let ai = &mut acc[li];
+        let i = off + li;
+        let rel = xi - k.box_x;
+        let (cn, ct) = coeffs;
+        let (vi, wi, r) = (*vi, *wi, *r);
+        let mine = &mut contacts[li * nw..(li + 1) * nw];
+        for (w, (wall, c)) in k.walls.iter().zip(mine.iter_mut()).enumerate() {
+            let dw = wall.normal.dot(&rel) - wall.offset;
+            if dw < 0.0 && escape[w] {
+                return Err(Fault::ThroughWall { i, w, rel });
+            }
+            if dw >= r || dw.is_nan() {
+                if c.touching {
+                    // The contact opened this step (see the pair loop).
+                    c.touching = false;
+                    let delta = r - dw;
+                    if shear {
+                        let m = wall.normal;
+                        let rp = r - 0.5 * delta;
+                        let u = vi - vw + m.cross(&wi) * rp;
+                        let ut = u - m * u.dot(&m);
+                        L::Tangential::transport(&mut c.tangential, |fs| fs - m * fs.dot(&m));
+                        tlaw.separate(ct, &mut c.tangential, &ut, dt, &mut s.known);
+                    } else {
+                        c.tangential = Default::default();
+                    }
+                    s.spring_n += nlaw.separate(cn, &mut c.normal, delta);
+                }
+                nlaw.apart(&mut c.normal);
+                continue;
+            }
+            let m = wall.normal;
+            let delta = r - dw;
+            let rp = r - 0.5 * delta;
+            let u = vi - vw + m.cross(&wi) * rp;
+            let un = u.dot(&m);
+            let ns = nlaw.step(cn, &mut c.normal, delta, -un, dt, &mut s.known);
+            s.spring_n += ns.stored_j;
+            c.touching = true;
+            s.pw_contacts += 1;
+            s.normal_force_sum += ns.force_n.abs();
+            let mut f = m * ns.force_n;
+            let fdn = m * ns.damping_n;
+            let mut fds = V3::zeros();
+            if shear {
+                let ut = u - m * un;
+                // A wall's normal does not turn: only remove any normal drift.
+                L::Tangential::transport(&mut c.tangential, |fs| fs - m * fs.dot(&m));
+                let ts = tlaw.step(ct, &mut c.tangential, &ut, &ns, dt, &mut s.known);
+                if ts.sliding {
+                    s.sliding += 1;
+                }
+                s.spring_s += ts.stored_j;
+                fds = ts.damping;
+                let ft = ts.force;
+                f += ft;
+                // torque = r × F with r = −rp·m
+                ai.torque -= m.cross(&ft) * rp;
+                ai.t_ds -= m.cross(&fds) * rp;
+            }
+            ai.force += f;
+            ai.f_dn += fdn;
+            ai.f_ds += fds;
+            s.wall_total += f;
+            s.wall_dn += fdn;
+            s.wall_ds += fds;
+        }
+    }
+    Ok(())
+}
+
+/// One domain's force pass: clear its accumulators, its own pairs, then its particles'
+/// walls.
+pub(crate) fn domain_forces<L: ContactLaw>(
+    k: &Kin<'_, L>,
+    pairs: &mut [Pair<L>],
+    walls: &mut [WallContact<L>],
+    acc: &mut [Acc],
+    off: usize,
+) -> Result<ForceSums, Fault> {
+    acc.iter_mut().for_each(|a| *a = Acc::default());
+    let mut s = ForceSums::default();
+    pair_forces(k, pairs, acc, off, &mut s)?;
+    wall_forces(k, walls, acc, off, &mut s)?;
+    Ok(s)
+}
+
+/// The permutation that numbers `positions` along a Morton (Z-order) curve on a grid of
+/// cubic cells of side `cell` (use about a particle diameter): `order[k]` is the index of
+/// the particle that becomes number k. Equal keys keep their order, so the result is
+/// deterministic. Numbering a large bed this way keeps neighbours close in memory and
+/// makes each force domain a compact region.
+pub fn morton_order(positions: &[V3], cell: f64) -> Vec<usize> {
+    let mut lo = V3::repeat(f64::INFINITY);
+    for p in positions {
+        lo = lo.inf(p);
+    }
+    let spread = |v: u64| -> u64 {
+        // Spread the low 21 bits of v to every third bit.
+        let mut x = v & 0x1f_ffff;
+        x = (x | (x << 32)) & 0x1f00000000ffff;
+        x = (x | (x << 16)) & 0x1f0000ff0000ff;
+        x = (x | (x << 8)) & 0x100f00f00f00f00f;
+        x = (x | (x << 4)) & 0x10c30c30c30c30c3;
+        x = (x | (x << 2)) & 0x1249249249249249;
+        x
+    };
+    let key = |p: &V3| -> u64 {
+        let c = |k: usize| {
+            let v = ((p[k] - lo[k]) / cell).floor();
+            if v.is_finite() && v > 0.0 {
+                (v as u64).min(0x1f_ffff)
+            } else {
+                0
+            }
+        };
+        spread(c(0)) | (spread(c(1)) << 1) | (spread(c(2)) << 2)
+    };
+    let keys: Vec<u64> = positions.iter().map(key).collect();
+    let mut order: Vec<usize> = (0..positions.len()).collect();
+    order.sort_by_key(|&i| keys[i]);
+    order
+}

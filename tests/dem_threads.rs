@@ -1,0 +1,134 @@
+//! DEM on two threads: a bed large enough to be split into force domains gives the same
+//! bits on 1 and 2 threads (positions, velocities, spins, contact history and the whole
+//! energy ledger), and its ledger still closes.
+
+use grainrig::dem::engine::{World, WorldSpec, DOMAINS, PARALLEL_MIN_PARTICLES};
+use grainrig::dem::lattice::lattice_positions;
+use grainrig::dem::motion::{Motion, Sinusoid};
+use grainrig::dem::packing::{box_walls, escape_planes};
+use grainrig::dem::params::{ContactOptions, PairParams};
+use nalgebra::Vector3;
+use rand::{Rng, SeedableRng};
+
+const R: f64 = 0.00755;
+const M: f64 = 0.00211;
+
+/// A Table 7.1 bed of `n` spheres on a lattice in a floor of `lx` × `ly`, with seeded
+/// random velocities and spins so that contacts form, slide and open within a few hundred
+/// steps.
+fn lattice_world(n: usize, lx: f64, ly: f64) -> World {
+    let inner = [lx, ly, 0.04];
+    let pos = lattice_positions(n, R, inner, 0.02, 7).unwrap();
+    let walls = box_walls(inner, None);
+    let escape = escape_planes(&walls, Some(1.0));
+    let mut w = World::new(WorldSpec {
+        radii: vec![R; pos.len()],
+        masses: vec![M; pos.len()],
+        positions: pos,
+        walls,
+        escape,
+        pp: PairParams::table_7_1_particle_particle(),
+        pw: PairParams::table_7_1_particle_wall(),
+        options: ContactOptions::default(),
+        gravity: Vector3::new(0.0, 0.0, -9.81),
+        time_step_s: Some(1e-5),
+    })
+    .unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for i in 0..w.len() {
+        w.vel[i] = Vector3::from_fn(|_, _| rng.gen_range(-0.2..0.2));
+        w.omega[i] = Vector3::from_fn(|_, _| rng.gen_range(-20.0..20.0));
+    }
+    w
+}
+
+fn shake(mut w: World, threads: usize, steps: u64) -> World {
+    w.threads = threads;
+    let m = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, Vector3::z());
+    w.set_box(m.displacement(0.0), m.displacement(-w.dt));
+    w.reset_ledger();
+    w.run_prescribed(&m, steps).unwrap();
+    w
+}
+
+fn bits(v: &[Vector3<f64>]) -> Vec<[u64; 3]> {
+    v.iter()
+        .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
+        .collect()
+}
+
+/// 1 and 2 threads on a 2 400-sphere bed (split into [`DOMAINS`] force domains): identical
+/// bits everywhere after 600 steps with contacts forming, sliding and opening. The
+/// reference is the same code on one thread; what could differ is only the order of the
+/// additions, which the domains fix.
+#[test]
+fn two_threads_give_the_same_bits_as_one() {
+    let n = 2400;
+    assert!(n >= PARALLEL_MIN_PARTICLES);
+    let w0 = lattice_world(n, 0.72, 0.48);
+    assert_eq!(w0.domain_count(), DOMAINS);
+    let a = shake(w0.clone(), 1, 600);
+    let b = shake(w0, 2, 600);
+    assert!(a.stats.pp_contacts > n / 10, "{:?}", a.stats);
+    assert!(a.stats.sliding_contacts > 0, "{:?}", a.stats);
+    assert!(
+        a.rebuilds > 1,
+        "the neighbour list was rebuilt during the run"
+    );
+    assert_eq!(bits(&a.pos), bits(&b.pos));
+    assert_eq!(bits(&a.vel), bits(&b.vel));
+    assert_eq!(bits(&a.omega), bits(&b.omega));
+    assert_eq!(a.pairs, b.pairs);
+    assert_eq!(a.wall_contacts, b.wall_contacts);
+    let la = serde_json::to_string(&a.ledger).unwrap();
+    let lb = serde_json::to_string(&b.ledger).unwrap();
+    assert_eq!(la, lb);
+    assert_eq!(a.ledger.friction_j.to_bits(), b.ledger.friction_j.to_bits());
+    assert_eq!(
+        a.ledger.wall_work_j.to_bits(),
+        b.ledger.wall_work_j.to_bits()
+    );
+    // The split bed is still the same physics: its ledger closes as the small beds' do
+    // (tests/dem_engine.rs: below 5e-4 of the dissipated energy).
+    assert!(a.ledger.dissipated_j() > 0.0);
+    assert!(
+        a.ledger.relative_closure_error() < 5e-4,
+        "closure {:e}",
+        a.ledger.relative_closure_error()
+    );
+}
+
+/// Below the crossover a bed is one domain: the plain sequential order.
+#[test]
+fn small_beds_stay_one_domain() {
+    let w = lattice_world(200, 0.18, 0.12);
+    assert_eq!(w.domain_count(), 1);
+}
+
+/// The lattice fill places every sphere inside the box floor's walls, above the floor and
+/// apart from every other (pairwise distances ≥ 2R, checked exhaustively), and numbers
+/// them along a Morton curve: consecutive spheres are mostly neighbours (mean step between
+/// consecutive centres under 2 diameters: 1.54 by an independent Python computation of the
+/// same lattice and curve, against 20 for a random order).
+#[test]
+fn lattice_fill_is_inside_and_apart() {
+    let (lx, ly) = (0.72, 0.48);
+    let p = lattice_positions(2400, R, [lx, ly, 0.04], 0.02, 7).unwrap();
+    assert_eq!(p.len(), 2400);
+    for x in &p {
+        assert!(
+            x.x >= R && x.x <= lx - R && x.y >= R && x.y <= ly - R && x.z >= R,
+            "{x}"
+        );
+    }
+    let mut min_d = f64::INFINITY;
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            min_d = min_d.min((p[i] - p[j]).norm());
+        }
+    }
+    assert!(min_d >= 2.0 * R, "closest pair {min_d} m");
+    let mean_step: f64 =
+        p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>() / (p.len() - 1) as f64;
+    assert!(mean_step < 4.0 * R, "mean step {mean_step} m");
+}
