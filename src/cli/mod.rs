@@ -1,6 +1,7 @@
 //! Command-line definitions. Each subcommand lives in its own file and calls the library.
 
 pub mod analyse;
+pub mod bench;
 pub mod material;
 pub mod merge;
 pub mod run;
@@ -28,6 +29,8 @@ enum Command {
     Sweep(Box<sweep::Args>),
     /// Join the partial results of a sharded study (`sweep --shard K/N`).
     Merge(merge::Args),
+    /// DEM speed table: container scenes on 1 and 2 threads, with their physical result.
+    Bench(bench::Args),
 }
 
 /// Run the parsed command.
@@ -38,5 +41,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(a),
         Command::Sweep(a) => sweep::run(*a),
         Command::Merge(a) => merge::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }

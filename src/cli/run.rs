@@ -23,7 +23,9 @@ pub struct Args {
     /// Also run at half the time step and report the difference as the error estimate.
     #[arg(long)]
     pub halve_dt: bool,
-    /// Number of worker threads (default: all cores). Results do not depend on it.
+    /// Number of worker threads (default: all cores): operating points in parallel, and
+    /// the DEM force loop of beds of 2 000 particles or more (capped at the cores). Results
+    /// do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Override a scene key before running: `--set shaking.frequency_hz=90` (dotted path,
@@ -39,6 +41,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .num_threads(n.max(1))
             .build_global()
             .ok();
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        if n > cores {
+            eprintln!(
+                "note: --threads {n} is more than this machine's {cores} cores; the DEM force \
+                 loop uses at most {cores} (the result is the same on any count)"
+            );
+        }
     }
     let mut doc = grainrig::scene::SceneDoc::read(&a.scene)?;
     for kv in &a.set {

@@ -1,0 +1,211 @@
+//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--repeats 5] [--duration S] [--lattice] [--set KEY=VALUE …]`
+//!
+//! The DEM speed table: each container scene's first operating point, shaken from its
+//! settled bed through the rig exactly as `grainrig run` shakes it, `--repeats` times on
+//! each thread count (the thread counts alternate within each repeat, so a load that comes
+//! and goes on a shared machine falls on all of them alike). Per scene and thread count:
+//! particles, steps, wall seconds of the shaking phase (median, min–max), particle-steps
+//! per second, the process's peak resident memory and the world's own heap per particle,
+//! and the physical result (dissipated power, ledger closure) with whether it has the same
+//! bits as on the first thread count, so speed is never bought with a different answer.
+
+use grainrig::dem::packing;
+use grainrig::rig::container::{self, run::run_point, Lid, PointOptions};
+use std::path::PathBuf;
+
+/// Arguments of `grainrig bench`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Container scene files (default: rigs/container-vertical-50hz.toml, the 200-sphere
+    /// main scene).
+    pub scenes: Vec<PathBuf>,
+    /// Thread counts to compare, comma-separated (capped at the machine's cores).
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    pub threads: Vec<usize>,
+    /// Repeats per scene and thread count (the median is reported; at least 1).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Override the shaking duration, s (the scene's own by default).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Fill large beds on a lattice and settle them (`grainrig::dem::lattice`) instead of
+    /// the random packing of section 6.3; cached apart, in `<bed_dir>/lattice/`.
+    #[arg(long)]
+    pub lattice: bool,
+    /// Override a scene key before running (as `grainrig run --set`).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+/// One table row.
+struct Row {
+    scene: String,
+    particles: usize,
+    steps: u64,
+    threads: usize,
+    wall_s: Vec<f64>,
+    cpu_s: Vec<f64>,
+    power_w: f64,
+    closure: f64,
+    same_bits: bool,
+}
+
+/// Run `grainrig bench`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let scenes = if a.scenes.is_empty() {
+        vec![PathBuf::from("rigs/container-vertical-50hz.toml")]
+    } else {
+        a.scenes.clone()
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut threads: Vec<usize> = a.threads.iter().map(|&t| t.clamp(1, cores)).collect();
+    threads.dedup();
+    if a.threads.iter().any(|&t| t > cores) {
+        eprintln!("note: thread counts above this machine's {cores} cores were capped to {cores}");
+    }
+    let repeats = a.repeats.max(1);
+    let mut rows = Vec::new();
+    let mut heap = Vec::new();
+    for path in &scenes {
+        let mut doc = grainrig::scene::SceneDoc::read(path)?;
+        for kv in &a.set {
+            let Some((k, v)) = kv.split_once('=') else {
+                anyhow::bail!("--set {kv}: expected KEY=VALUE (e.g. particles.count=2000)");
+            };
+            doc.set(k.trim(), v.trim())?;
+        }
+        if let Some(d) = a.duration {
+            doc.set_f64("shaking.duration_s", d)?;
+        }
+        let mut s = grainrig::scene::container::load(&doc)?;
+        let t0 = std::time::Instant::now();
+        if a.lattice {
+            s.packing.bed_dir = s.packing.bed_dir.join("lattice");
+            let spec = container::spec::packing_spec(&s);
+            let path = packing::bed_path(&s.packing.bed_dir, &spec);
+            if !path.exists() {
+                let bed = grainrig::dem::lattice::lattice_bed(&spec)?;
+                std::fs::create_dir_all(&s.packing.bed_dir)?;
+                packing::save(&bed, &path)?;
+            }
+        }
+        let prep = container::prepare(&s)?;
+        eprintln!(
+            "{}: bed {} ({}, {:.2} s)",
+            path.display(),
+            prep.bed_file.display(),
+            if prep.regenerated {
+                "packed now"
+            } else {
+                "checkpoint"
+            },
+            t0.elapsed().as_secs_f64()
+        );
+        let point = container::spec::points(&s)
+            .into_iter()
+            .next()
+            .ok_or_else(|| anyhow::anyhow!("{}: no operating point", path.display()))?;
+        // The world's own memory, in the box the runs use.
+        let lid_z = matches!(s.box_.lid, Lid::Lowered).then_some(prep.bed.bed_top_m);
+        let walls = packing::box_walls(s.box_.inner_size_m, lid_z);
+        let w = prep.bed.world(walls, Vec::new(), s.time_step_s)?;
+        heap.push((doc.stem(), w.heap_bytes(), w.len()));
+        let first = rows.len();
+        for t in &threads {
+            rows.push(Row {
+                scene: doc.stem(),
+                particles: prep.bed.positions.len(),
+                steps: 0,
+                threads: *t,
+                wall_s: Vec::new(),
+                cpu_s: Vec::new(),
+                power_w: f64::NAN,
+                closure: f64::NAN,
+                same_bits: true,
+            });
+        }
+        let mut reference = None;
+        for _ in 0..repeats {
+            for (k, &t) in threads.iter().enumerate() {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+                let c0 = cpu_seconds();
+                let r = pool.install(|| run_point(&s, &prep, &point, &PointOptions::default()))?;
+                let cpu = cpu_seconds() - c0;
+                let row = &mut rows[first + k];
+                let n = row.particles as f64;
+                row.steps = r.steps;
+                row.wall_s.push(r.steps as f64 * n / r.particle_steps_per_s);
+                row.cpu_s.push(cpu);
+                row.power_w = r.power_w;
+                row.closure = r.ledger_closure_rel_error;
+                let key = (serde_json::to_string(&r.ledger)?, r.power_w.to_bits());
+                match &reference {
+                    None => reference = Some(key),
+                    Some(k0) => row.same_bits &= *k0 == key,
+                }
+            }
+        }
+    }
+    let peak = peak_rss_bytes();
+    println!("| scene | particles | steps | threads | wall s median (min–max) | particle-steps/s | CPU s median | particle-steps per CPU-s | peak RSS MB | world bytes/particle | power W | closure | same bits as first |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for r in &rows {
+        let mut w = r.wall_s.clone();
+        w.sort_by(f64::total_cmp);
+        let med = w[w.len() / 2];
+        let (lo, hi) = (w[0], w[w.len() - 1]);
+        let mut c = r.cpu_s.clone();
+        c.sort_by(f64::total_cmp);
+        let cmed = c[c.len() / 2];
+        let bpp = heap
+            .iter()
+            .find(|h| h.0 == r.scene)
+            .map_or(f64::NAN, |h| h.1 as f64 / h.2.max(1) as f64);
+        println!(
+            "| {} | {} | {} | {} | {:.3} ({:.3}–{:.3}) | {:.3e} | {:.2} | {:.3e} | {} | {:.0} | {:.6} | {:.2e} | {} |",
+            r.scene,
+            r.particles,
+            r.steps,
+            r.threads,
+            med,
+            lo,
+            hi,
+            r.steps as f64 * r.particles as f64 / med,
+            cmed,
+            r.steps as f64 * r.particles as f64 / cmed,
+            peak.map_or("n/a".to_string(), |b| format!("{:.1}", b as f64 / 1e6)),
+            bpp,
+            r.power_w,
+            r.closure,
+            if r.same_bits { "yes" } else { "NO" }
+        );
+    }
+    println!(
+        "(wall s: the shaking phase only, median of {repeats}; thread counts alternate within each repeat; \
+         CPU s: this process's user + system time over the whole point (shaking, the rig's calibration run and \
+         the analysis; all threads), which stays meaningful on a loaded machine for one thread; \
+         peak RSS: this whole process (VmHWM); world bytes/particle: the DEM world's own heap)"
+    );
+    Ok(())
+}
+
+/// User + system CPU seconds of this process (Linux /proc/self/stat, ticks of 1/100 s).
+fn cpu_seconds() -> f64 {
+    let s = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let after = s.rsplit(')').next().unwrap_or("");
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let tick = |k: usize| {
+        f.get(k)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    (tick(11) + tick(12)) / 100.0
+}
+
+/// Peak resident memory of this process (Linux VmHWM), bytes.
+fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
