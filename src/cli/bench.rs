@@ -30,6 +30,7 @@ pub struct Args {
     pub duration: Option<f64>,
     /// Fill large beds on a lattice and settle them (`grainrig::dem::lattice`) instead of
     /// the random packing of section 6.3; cached apart, in `<bed_dir>/lattice/`.
+    /// Experimental: the settling from a lattice is still slow (`lattice_bed`'s docs).
     #[arg(long)]
     pub lattice: bool,
     /// Override a scene key before running (as `grainrig run --set`).

@@ -78,6 +78,11 @@ pub fn lattice_positions(
 /// 50 steps), without the growth phase: the spheres start at full size and apart. The
 /// result is a [`Bed`] for `spec`, which [`super::packing::load_or_pack`] reuses once saved
 /// at [`super::packing::bed_path`]. Uses the world's threads for large beds.
+///
+/// Not yet fit for use: a 2 000-sphere lattice bed had not met the default criterion
+/// (1e-4) after more than a minute of CPU time, longer than the random packing of
+/// section 6.3 takes for that count (66 s wall on a loaded machine); the settling from a
+/// lattice needs its own criterion or a shaking phase to break the columns.
 pub fn lattice_bed(spec: &PackingSpec) -> Result<Bed> {
     let inner = spec.inner_size_m;
     let positions = lattice_positions(spec.count, spec.radius_m, inner, 0.02, spec.seed)
