@@ -1,6 +1,7 @@
 //! Command-line definitions. Each subcommand lives in its own file and calls the library.
 
 pub mod analyse;
+pub mod bench;
 pub mod material;
 pub mod merge;
 pub mod precision;
@@ -31,6 +32,8 @@ enum Command {
     Merge(merge::Args),
     /// Error against run time: a result's error vs a fine reference over numerical settings.
     Precision(Box<precision::Args>),
+    /// DEM speed table: container scenes on 1 and 2 threads, with their physical result.
+    Bench(bench::Args),
 }
 
 /// Run the parsed command.
@@ -42,5 +45,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(*a),
         Command::Merge(a) => merge::run(a),
         Command::Precision(a) => precision::run(*a),
+        Command::Bench(a) => bench::run(a),
     }
 }
