@@ -12,10 +12,12 @@ fn main() {
     let spec = PackingSpec::thesis(200, 1);
     let dir = std::path::Path::new("rigs/beds");
     let t0 = Instant::now();
-    let (bed, fresh) = packing::load_or_pack(&spec, dir).expect("bed");
+    // Shipped beds are only read; a bed packed here goes to the user bed cache.
+    let l = packing::find_or_pack(&spec, Some(dir), &packing::default_cache_dir()).expect("bed");
+    let (bed, fresh) = (l.bed, l.regenerated);
     println!(
         "bed: {} ({}, {:.2} s)",
-        packing::bed_path(dir, &spec).display(),
+        l.file.display(),
         if fresh { "packed now" } else { "checkpoint" },
         t0.elapsed().as_secs_f64()
     );

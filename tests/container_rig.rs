@@ -40,6 +40,7 @@ friction_coefficient = 1.0
 [packing]
 seed = 4
 growth_steps = 1000
+cache_dir = "cache"
 [shaking]
 direction = "vertical"
 frequency_hz = 50.0
@@ -127,10 +128,14 @@ fn one_sphere_on_the_floor_is_the_base_excited_sdof() {
         .collect();
     let (m, k, zeta, x) = (0.00211, 13000.0, 0.2, 1e-7);
     let prep = container::prepare(&s).unwrap();
-    // the sphere rests on the floor: its top at 2R − mg/k (static overlap, analytic)
+    // the sphere rests on the floor: its top at 2R − mg/k (static overlap, analytic), up to
+    // the oscillation the rest criterion still allows (bed preparation ends, without local
+    // damping, once the kinetic energy is below 1e-6·m·g·d: an amplitude on the wall spring
+    // of at most √(2·1e-6·m·g·d/k) = 2.2e-7 m; measured 7.8e-8 m)
     let top = 0.0151 - m * 9.81 / k;
+    let bound = (2.0 * 1e-6 * m * 9.81 * 0.0151 / k).sqrt();
     assert!(
-        (prep.bed.bed_top_m - top).abs() < 1e-8,
+        (prep.bed.bed_top_m - top).abs() < bound,
         "{} vs {top}",
         prep.bed.bed_top_m
     );
@@ -278,7 +283,18 @@ fn lid_and_shaker_mode() {
         &scene("mode = \"shaker\"", "lowered", NOISY_RIG),
     );
     let r = container::run(&s, &PointOptions::default(), false).unwrap();
-    assert!(r.lid.starts_with("lid lowered onto the bed"), "{}", r.lid);
+    assert!(
+        r.lid
+            .starts_with("lid lowered to the box height z = 0.0400 m"),
+        "{}",
+        r.lid
+    );
+    // prepared under the lid: every sphere top below it (bed preparation step 5)
+    assert!(
+        r.bed.top_m <= 0.040 + 1e-4 && r.bed.lid_gap_m.is_some(),
+        "{:?}",
+        r.bed
+    );
     let pt = &r.points[0];
     assert!(pt.ledger_closure_rel_error < 5e-3);
     assert!(pt.rig_vs_ledger_rel_diff.unwrap().abs() < 0.02, "{pt:?}");

@@ -30,6 +30,7 @@ friction_coefficient = 1.0
 [packing]
 seed = 4
 growth_steps = 1000
+cache_dir = "cache"
 [shaking]
 direction = "horizontal"
 frequency_hz = 100.0

@@ -1,21 +1,52 @@
-//! Packing and settling (thesis section 6.3) and the settled-bed checkpoint.
+//! Bed preparation (thesis sections 6.3 and 4.2.1) as a stated protocol, and the settled-bed
+//! checkpoint.
 //!
-//! 1. Random sequential placement of spheres at a reduced radius (default 0.66 R, "found by
-//!    trial and error" in the thesis) without overlap, up to 2×10⁶ attempts, inside the box
-//!    (up to its height, or higher for an open box if the reduced spheres do not fit).
-//! 2. Growth back to full size (× 1/0.66) over `growth_steps` while falling under gravity.
-//! 3. Settling until the mean unbalanced force is small against the mean contact force
-//!    (thesis: 5.36e-9 N against 2.78e-2 N). To get there in a few thousand steps the packing
-//!    uses PFC-style local damping (default 0.7, PFC's default) and a larger step than the
-//!    shaking phase; neither is used while shaking.
+//! 1. **Pour.** Random sequential placement of spheres at a reduced radius (default 0.66 R,
+//!    "found by trial and error" in the thesis) without overlap, up to 2×10⁶ attempts, inside
+//!    the box (up to its height, or higher for an open box if the reduced spheres do not fit).
+//! 2. **Grow** back to full size (× 1/0.66) over `growth_steps` while falling under gravity,
+//!    without friction (frictional growth jams spheres into corners).
+//! 3. **Settle** until the mean unbalanced force is small against the mean contact force
+//!    (thesis: 5.36e-9 N against 2.78e-2 N; here below `unbalanced_ratio`, 1e-4), with
+//!    PFC-style local damping (0.7, PFC's default) and the packing step.
+//! 4. **Compact by tapping** (section 4.2.1: the spheres "are randomly dropped into the box
+//!    and shaken"; the thesis does not say how, so this protocol is ours): each tap is one
+//!    period of the box displacement X(1 − cos ωt) along z (starts and ends at rest) with peak
+//!    acceleration `tap_acceleration_g` · g at `tap_frequency_hz`, followed by a relaxation
+//!    **without local damping** (only the contacts' own dashpots, as while shaking) until the
+//!    kinetic energy is below `kinetic_tolerance` · N·m·g·d (or `relax_max_s` passes). After
+//!    each tap the equivalent bed height H = 2 z̄ (z̄ the mean centre height; a uniformly
+//!    filled layer 0…H has its centroid at H/2) is recorded. The bed is **compacted** when,
+//!    after at least `min_taps` taps, H has changed by less than `height_tolerance` · d over
+//!    the last `window_taps` taps (defaults: 2 g at 30 Hz, relaxation to 1e-6 · N·m·g·d or
+//!    0.5 s, H within 0.02 d over 10 taps, 10 to 80 taps). A bed that does not meet it in
+//!    `max_taps` is kept and flagged (`compaction.converged = false`), never silently.
+//! 5. **Lid** (scenes with a lid): a lid plane is lowered at 0.05 m/s from above the bed to
+//!    the box's real height (`lid_height_m`, 40 mm for the thesis box), then the bed relaxes
+//!    without local damping to the same kinetic-energy criterion. A bed that cannot fit under
+//!    the lid (a sphere overlapping the lid or a neighbour by more than 5 % of its radius)
+//!    is refused.
+//! 6. **Final rest**: the relaxation criterion again (kinetic energy below the tolerance),
+//!    so the checkpoint is at rest under the shaking phase's own dynamics.
 //!
-//! The settled bed (positions, velocities, spins, contact shear history) is saved as a JSON
-//! checkpoint named after a hash of everything that shapes it, so a later run with the same
-//! parameters reuses it and a changed parameter regenerates it. Packing is sequential and
-//! seeded (ChaCha8), hence identical for a seed whatever the thread count.
+//! Reported with the bed ([`BedMetrics`]): H and the packing fraction φ = N·V/(Lx·Ly·H), the
+//! mean particle–particle coordination number from the geometry (centres closer than the
+//! sum of radii), the highest sphere top and the lid gap. Refused up front: spheres wider
+//! than the box, and counts whose spheres would fill more than random close packing
+//! (φ = 0.64, the thesis's value from section 4.2.1) of the box's volume.
+//!
+//! The prepared bed (positions, velocities, spins, contact shear history, metrics) is saved
+//! as a JSON checkpoint named after a hash of everything that shapes it. **Where beds live**:
+//! a scene's `packing.bed_dir` holds shipped beds and is only read; a bed packed by a run is
+//! written to the cache directory ([`default_cache_dir`]: `packing.cache_dir` when the scene
+//! gives one, else `$GRAINRIG_BED_CACHE`, else `$XDG_CACHE_HOME/grainrig/beds`, else
+//! `~/.cache/grainrig/beds`), never into the repository. A checkpoint is used only when it
+//! passes [`Bed::check`] against the spec (count, radius, mass, finite state, every centre in
+//! the box, no deep overlap); otherwise the bed is re-packed and the run says why. Packing is
+//! sequential and seeded (ChaCha8), hence identical for a seed whatever the thread count.
 
 use super::engine::{Pair, Prescribed, Setup, Wall, World, WorldSpec};
-use super::motion::AtRest;
+use super::motion::{AtRest, Motion};
 use super::params::{ContactOptions, PairParams};
 use crate::error::{Error, Result};
 use nalgebra::Vector3;
@@ -24,6 +55,14 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 type V3 = Vector3<f64>;
+
+/// Random close packing of equal spheres (section 4.2.1: "a maximum density of about 0.64").
+pub const RANDOM_CLOSE_PACKING: f64 = 0.64;
+/// Gravity for the kinetic-energy scale N·m·g·d and the tap acceleration, m/s².
+const G: f64 = 9.81;
+/// A checkpoint (or a bed under its lid) is refused when a sphere overlaps a neighbour or a
+/// wall by more than this fraction of its radius (a settled Table 7.1 bed: about 1e-3).
+pub const MAX_OVERLAP_FRACTION: f64 = 0.05;
 
 /// Everything that shapes a settled bed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -60,6 +99,47 @@ pub struct PackingSpec {
     pub unbalanced_ratio: f64,
     /// Give up (error) after this many packing steps.
     pub max_steps: u64,
+    /// Compaction by tapping and the relaxation criterion (steps 4–6).
+    pub compaction: Compaction,
+    /// Lower a lid to this height after compaction (the box's height), m; `None`: open box.
+    pub lid_height_m: Option<f64>,
+}
+
+/// The compaction protocol (steps 4–6 of the module doc) and its criterion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Compaction {
+    /// Peak box acceleration of a tap, in g (9.81 m/s²).
+    pub tap_acceleration_g: f64,
+    /// Frequency of the one-period tap, Hz.
+    pub tap_frequency_hz: f64,
+    /// Fewest taps.
+    pub min_taps: u32,
+    /// Most taps; a bed still drifting then is kept and flagged.
+    pub max_taps: u32,
+    /// Taps over which the height drift is judged.
+    pub window_taps: u32,
+    /// Compacted when H changed by less than this × d over `window_taps` taps.
+    pub height_tolerance: f64,
+    /// At rest when the kinetic energy is below this × N·m·g·d.
+    pub kinetic_tolerance: f64,
+    /// Longest relaxation after a tap (and after the lid), s.
+    pub relax_max_s: f64,
+}
+
+impl Default for Compaction {
+    fn default() -> Self {
+        Self {
+            tap_acceleration_g: 2.0,
+            tap_frequency_hz: 30.0,
+            min_taps: 10,
+            max_taps: 80,
+            window_taps: 10,
+            height_tolerance: 0.02,
+            kinetic_tolerance: 1e-6,
+            relax_max_s: 0.5,
+        }
+    }
 }
 
 impl PackingSpec {
@@ -82,7 +162,54 @@ impl PackingSpec {
             local_damping: 0.7,
             unbalanced_ratio: 1e-4,
             max_steps: 200_000,
+            compaction: Compaction::default(),
+            lid_height_m: None,
         }
+    }
+
+    /// Volume of one sphere, m³.
+    pub fn sphere_volume_m3(&self) -> f64 {
+        4.0 / 3.0 * std::f64::consts::PI * self.radius_m.powi(3)
+    }
+
+    /// The spheres' volume over the box's (or up to the lid's) interior volume.
+    pub fn box_packing_fraction(&self) -> f64 {
+        let [lx, ly, lz] = self.inner_size_m;
+        let h = self.lid_height_m.unwrap_or(lz);
+        self.count as f64 * self.sphere_volume_m3() / (lx * ly * h)
+    }
+
+    /// Refuse, before any work, spheres that cannot fit: a diameter wider than the box (or
+    /// taller than the lid), or a count whose spheres would fill more of the box than random
+    /// close packing (φ = 0.64, section 4.2.1).
+    pub fn check_fits(&self) -> Result<()> {
+        let [lx, ly, lz] = self.inner_size_m;
+        let d = 2.0 * self.radius_m;
+        let pos = |v: f64| v > 0.0 && v.is_finite();
+        if !(pos(d) && pos(self.mass_kg) && [lx, ly, lz].iter().all(|v| pos(*v))) {
+            return Err(invalid(format!(
+                "packing: sphere diameter {d} m, mass {} kg and box {lx} × {ly} × {lz} m must be \
+                 positive and finite",
+                self.mass_kg
+            )));
+        }
+        let h = self.lid_height_m.unwrap_or(lz);
+        if d >= lx || d >= ly || d >= h {
+            return Err(invalid(format!(
+                "packing: spheres of diameter {d} m do not fit the box {lx} × {ly} × {h} m"
+            )));
+        }
+        let phi = self.box_packing_fraction();
+        if phi > RANDOM_CLOSE_PACKING {
+            return Err(invalid(format!(
+                "packing: {} spheres of diameter {d} m cannot fit the {lx} × {ly} × {h} m box: \
+                 they would fill a packing fraction of {phi:.3} of it, above random close \
+                 packing {RANDOM_CLOSE_PACKING} (section 4.2.1); at most {} fit",
+                self.count,
+                (RANDOM_CLOSE_PACKING * lx * ly * h / self.sphere_volume_m3()).floor()
+            )));
+        }
+        Ok(())
     }
 
     /// A stable 64-bit FNV-1a hash of the spec (its JSON form), for checkpoint names.
@@ -97,8 +224,9 @@ impl PackingSpec {
     }
 }
 
-/// A settled bed: the checkpoint.
+/// A prepared bed: the checkpoint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Bed {
     /// The spec it was made from.
     pub spec: PackingSpec,
@@ -110,7 +238,8 @@ pub struct Bed {
     pub omegas: Vec<V3>,
     /// Pair contact history.
     pub pairs: Vec<Pair>,
-    /// Wall contact shear forces per (particle, wall of the open box).
+    /// Wall contact shear forces per (particle, wall): the open box's five walls, then the
+    /// lid when there is one.
     pub wall_fs: Vec<V3>,
     /// Mean unbalanced force / mean contact force at the end.
     pub unbalanced_ratio: f64,
@@ -118,10 +247,104 @@ pub struct Bed {
     pub mean_unbalanced_force_n: f64,
     /// Mean contact force, N.
     pub mean_contact_force_n: f64,
-    /// Packing steps taken.
+    /// Packing steps taken (all stages).
     pub steps: u64,
     /// Height of the highest sphere top, m.
     pub bed_top_m: f64,
+    /// How the compaction went.
+    pub compaction: CompactionLog,
+    /// Height, packing fraction, coordination of the prepared bed.
+    pub metrics: BedMetrics,
+}
+
+/// The record of the compaction (step 4) and the final rest (steps 5–6).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompactionLog {
+    /// Taps applied.
+    pub taps: u32,
+    /// The height criterion was met.
+    pub converged: bool,
+    /// Equivalent bed height H = 2 z̄ before the first tap, m.
+    pub height_before_m: f64,
+    /// H after each tap, m.
+    pub heights_m: Vec<f64>,
+    /// |H_k − H_(k−window)| / d at the last tap (`None`: fewer taps than the window).
+    pub final_drift_d: Option<f64>,
+    /// Kinetic energy at the end, J.
+    pub final_kinetic_j: f64,
+    /// The kinetic-energy criterion, J.
+    pub kinetic_limit_j: f64,
+    /// The final rest met the kinetic-energy criterion within `relax_max_s`.
+    pub at_rest: bool,
+}
+
+/// Geometry of a bed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BedMetrics {
+    /// Mean centre height z̄, m.
+    pub mean_centre_height_m: f64,
+    /// Equivalent bed height H = 2 z̄, m.
+    pub bed_height_m: f64,
+    /// Packing fraction N·V / (Lx·Ly·H).
+    pub packing_fraction: f64,
+    /// Mean particle–particle contacts per sphere (2 × touching pairs / N).
+    pub coordination_number: f64,
+    /// Mean wall contacts per sphere.
+    pub wall_contacts_per_sphere: f64,
+    /// Highest sphere top, m.
+    pub top_m: f64,
+    /// Gap between the highest sphere top and the lid (negative: pressed), m.
+    pub lid_gap_m: Option<f64>,
+    /// Deepest overlap (pair or wall) over the radius.
+    pub max_overlap_fraction: f64,
+}
+
+impl BedMetrics {
+    /// The metrics of spheres of `radius` at `pos` in the box `inner` (with its walls).
+    pub fn of(pos: &[V3], radius: f64, inner: [f64; 3], walls: &[Wall]) -> Self {
+        let n = pos.len().max(1) as f64;
+        let zbar = pos.iter().map(|p| p.z).sum::<f64>() / n;
+        let h = 2.0 * zbar;
+        let vol = pos.len() as f64 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let mut pp = 0usize;
+        let mut worst: f64 = 0.0;
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                let d = (pos[j] - pos[i]).norm();
+                if d < 2.0 * radius {
+                    pp += 1;
+                    worst = worst.max((2.0 * radius - d) / radius);
+                }
+            }
+        }
+        let mut pw = 0usize;
+        for p in pos {
+            for w in walls {
+                let gap = w.normal.dot(p) - w.offset - radius;
+                if gap < 0.0 {
+                    pw += 1;
+                    worst = worst.max(-gap / radius);
+                }
+            }
+        }
+        let top = pos
+            .iter()
+            .map(|p| p.z + radius)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let lid = walls.get(5).map(|w| -w.offset);
+        BedMetrics {
+            mean_centre_height_m: zbar,
+            bed_height_m: h,
+            packing_fraction: vol / (inner[0] * inner[1] * h),
+            coordination_number: 2.0 * pp as f64 / n,
+            wall_contacts_per_sphere: pw as f64 / n,
+            top_m: top,
+            lid_gap_m: lid.map(|z| z - top),
+            max_overlap_fraction: worst,
+        }
+    }
 }
 
 /// The five walls of an open box with interior [0,Lx]×[0,Ly]×[0,∞), plus a lid at `lid_z`.
@@ -213,8 +436,54 @@ pub fn place(spec: &PackingSpec) -> Result<Vec<V3>> {
     Ok(out)
 }
 
-/// Place, grow and settle (steps 1–3).
+/// One tap: one period of X(1 − cos ω(t − t₀)) along z from `t0`, at rest before and after.
+struct Tap {
+    t0: f64,
+    amplitude_m: f64,
+    omega: f64,
+}
+
+impl Motion for Tap {
+    fn displacement(&self, t: f64) -> V3 {
+        let s = t - self.t0;
+        if s <= 0.0 || s >= 2.0 * std::f64::consts::PI / self.omega {
+            V3::zeros()
+        } else {
+            V3::new(0.0, 0.0, self.amplitude_m * (1.0 - (self.omega * s).cos()))
+        }
+    }
+    fn frequencies_hz(&self) -> Vec<f64> {
+        vec![self.omega / (2.0 * std::f64::consts::PI)]
+    }
+}
+
+/// The world's kinetic energy (translational and rotational at the half step), J.
+fn kinetic_j(w: &World) -> f64 {
+    w.ledger.kinetic_translational_j + w.ledger.kinetic_rotational_j
+}
+
+/// Run at rest (no local damping) until the kinetic energy is below `limit` (checked every
+/// 50 steps) or `max_s` has passed; true when it came to rest.
+fn relax(w: &mut World, limit: f64, max_s: f64) -> Result<bool> {
+    let rest = AtRest;
+    let mut driver = Prescribed(&rest);
+    let n = (max_s / w.dt).ceil() as u64;
+    for k in 1..=n {
+        w.step(&mut driver)?;
+        if k.is_multiple_of(50) && kinetic_j(w) < limit {
+            return Ok(true);
+        }
+    }
+    Ok(kinetic_j(w) < limit)
+}
+
+fn mean_z(w: &World) -> f64 {
+    w.pos.iter().map(|p| p.z).sum::<f64>() / w.pos.len().max(1) as f64
+}
+
+/// Prepare a bed by the protocol of the module doc (steps 1–6).
 pub fn pack(spec: &PackingSpec) -> Result<Bed> {
+    spec.check_fits()?;
     let positions = place(spec)?;
     let n = positions.len();
     let walls = box_walls(spec.inner_size_m, None);
@@ -277,11 +546,80 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
             });
         }
     }
+    // Step 4: compaction by tapping, relaxing without local damping.
+    world.local_damping = 0.0;
+    let c = &spec.compaction;
+    let d = 2.0 * spec.radius_m;
+    let ke_limit = c.kinetic_tolerance * n as f64 * spec.mass_kg * G * d;
+    let steps0 = world.steps;
+    let height_before_m = 2.0 * mean_z(&world);
+    let mut heights_m: Vec<f64> = Vec::new();
+    let mut converged = false;
+    let mut final_drift_d = None;
+    let omega = 2.0 * std::f64::consts::PI * c.tap_frequency_hz;
+    let win = c.window_taps.max(1) as usize;
+    for _ in 0..c.max_taps {
+        let tap = Tap {
+            t0: world.time,
+            amplitude_m: c.tap_acceleration_g * G / (omega * omega),
+            omega,
+        };
+        let mut drive = Prescribed(&tap);
+        let nt = (2.0 * std::f64::consts::PI / omega / world.dt).ceil() as u64 + 1;
+        for _ in 0..nt {
+            world.step(&mut drive)?;
+        }
+        world.set_box(V3::zeros(), V3::zeros());
+        relax(&mut world, ke_limit, c.relax_max_s)?;
+        heights_m.push(2.0 * mean_z(&world));
+        let k = heights_m.len();
+        if k > win {
+            let drift = (heights_m[k - 1] - heights_m[k - 1 - win]).abs() / d;
+            final_drift_d = Some(drift);
+            if k as u32 >= c.min_taps && drift < c.height_tolerance {
+                converged = true;
+                break;
+            }
+        }
+    }
+    // Step 5: the lid, lowered at 0.05 m/s from above the bed to its height.
+    let mut walls = box_walls(spec.inner_size_m, None);
+    if let Some(h) = spec.lid_height_m {
+        let top = (0..n)
+            .map(|i| world.pos[i].z + world.radius[i])
+            .fold(h, f64::max);
+        let lid = box_walls(spec.inner_size_m, Some(top + 1e-4));
+        let escape = escape_planes(&lid, None);
+        let mut w2 = relid(&world, lid, escape)?;
+        let speed = 0.05;
+        let nl = ((top + 1e-4 - h) / (speed * w2.dt)).ceil().max(1.0) as u64;
+        let z0 = top + 1e-4;
+        for k in 1..=nl {
+            let z = z0 + (h - z0) * (k as f64 / nl as f64);
+            w2.walls[5].offset = -z;
+            w2.step(&mut driver)?;
+        }
+        world = w2;
+        walls = box_walls(spec.inner_size_m, Some(h));
+    }
+    // Step 6: at rest under the shaking phase's own dynamics.
+    let at_rest = relax(&mut world, ke_limit, c.relax_max_s.max(1.0))?;
+    steps += world.steps - steps0;
     let st = world.stats;
-    let bed_top_m = (0..n)
-        .map(|i| world.pos[i].z + world.radius[i])
-        .fold(f64::NEG_INFINITY, f64::max);
-    Ok(Bed {
+    let metrics = BedMetrics::of(&world.pos, spec.radius_m, spec.inner_size_m, &walls);
+    if metrics.max_overlap_fraction > MAX_OVERLAP_FRACTION {
+        return Err(invalid(format!(
+            "packing: the bed does not fit the box{}: a sphere overlaps by {:.1} % of its \
+             radius (limit {:.0} %); packing fraction {:.3}",
+            spec.lid_height_m
+                .map(|h| format!(" under the lid at {h} m"))
+                .unwrap_or_default(),
+            100.0 * metrics.max_overlap_fraction,
+            100.0 * MAX_OVERLAP_FRACTION,
+            metrics.packing_fraction
+        )));
+    }
+    let bed = Bed {
         spec: spec.clone(),
         positions: world.pos.clone(),
         velocities: world.vel.clone(),
@@ -300,8 +638,65 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
         mean_unbalanced_force_n: st.unbalanced_force_sum_n / n.max(1) as f64,
         mean_contact_force_n: st.mean_contact_force_n(),
         steps,
-        bed_top_m,
-    })
+        bed_top_m: metrics.top_m,
+        compaction: CompactionLog {
+            taps: heights_m.len() as u32,
+            converged,
+            height_before_m,
+            heights_m,
+            final_drift_d,
+            final_kinetic_j: kinetic_j(&world),
+            kinetic_limit_j: ke_limit,
+            at_rest,
+        },
+        metrics,
+    };
+    bed.check(spec).map_err(|m| {
+        invalid(format!(
+            "packing produced an unusable bed (not cached): {m}; its packing fraction is {:.3} \
+             over a bed height of {:.4} m",
+            bed.metrics.packing_fraction, bed.metrics.bed_height_m
+        ))
+    })?;
+    Ok(bed)
+}
+
+/// The same bodies and contact history in a box with other walls (the lid added).
+fn relid(w: &World, walls: Vec<Wall>, escape: Vec<Wall>) -> Result<World> {
+    let n = w.pos.len();
+    let mut w2 = World::build(Setup {
+        positions: w.pos.clone(),
+        radii: w.radius.clone(),
+        masses: w.mass.clone(),
+        walls,
+        escape,
+        pp: w.pp,
+        pw: w.pw,
+        shear_rotation: w.shear_rotation,
+        gravity: w.gravity,
+        time_step_s: Some(w.dt),
+        phase: "packing",
+    })?;
+    w2.phase = "packing";
+    w2.skin = w.skin;
+    w2.vel.clone_from(&w.vel);
+    if w2.has_rotation() {
+        w2.omega.clone_from(&w.omega);
+    }
+    if let Some(p) = w.pairs.as_ref() {
+        let hist: Vec<Pair> = p.iter().filter(|p| p.touching).map(Pair::history).collect();
+        w2.restore_pairs(&hist);
+    }
+    let (nw_old, nw) = (w.walls.len(), w2.walls.len());
+    for i in 0..n {
+        for k in 0..nw_old.min(nw) {
+            w2.wall_contacts[i * nw + k] = w.wall_contacts[i * nw_old + k].clone();
+        }
+    }
+    w2.time = w.time;
+    w2.steps = w.steps;
+    w2.reset_ledger();
+    Ok(w2)
 }
 
 /// Where the checkpoint for `spec` lives in `dir`.
@@ -309,20 +704,96 @@ pub fn bed_path(dir: &Path, spec: &PackingSpec) -> PathBuf {
     dir.join(format!("bed-{}-{}.json", spec.count, spec.key_hash()))
 }
 
-/// Load the checkpoint for `spec` from `dir` if it exists and matches, else pack and save it.
-/// Returns the bed and whether it was (re)generated.
-pub fn load_or_pack(spec: &PackingSpec, dir: &Path) -> Result<(Bed, bool)> {
-    let path = bed_path(dir, spec);
-    if let Ok(text) = std::fs::read_to_string(&path) {
-        if let Ok(bed) = serde_json::from_str::<Bed>(&text) {
-            if bed.spec == *spec && bed.positions.len() == spec.count {
-                return Ok((bed, false));
+/// The default bed cache: `$GRAINRIG_BED_CACHE`, else `$XDG_CACHE_HOME/grainrig/beds`, else
+/// `$HOME/.cache/grainrig/beds`, else `grainrig-beds` under the system temporary directory.
+pub fn default_cache_dir() -> PathBuf {
+    let env = |k: &str| {
+        std::env::var_os(k)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
+    if let Some(d) = env("GRAINRIG_BED_CACHE") {
+        return d;
+    }
+    if let Some(d) = env("XDG_CACHE_HOME") {
+        return d.join("grainrig").join("beds");
+    }
+    if let Some(h) = env("HOME") {
+        return h.join(".cache").join("grainrig").join("beds");
+    }
+    std::env::temp_dir().join("grainrig-beds")
+}
+
+/// A bed found or prepared for a spec.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The bed.
+    pub bed: Bed,
+    /// True when this call packed it.
+    pub regenerated: bool,
+    /// Its checkpoint file (read, or written).
+    pub file: PathBuf,
+    /// Why a checkpoint found was not used (re-packed), if one was.
+    pub note: Option<String>,
+}
+
+/// Read and check the checkpoint at `path`: `Ok(None)` when there is none, `Err(reason)`
+/// when it is unreadable or does not match `spec` (never a panic).
+pub fn read_checked(path: &Path, spec: &PackingSpec) -> std::result::Result<Option<Bed>, String> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(format!("cannot read it ({e})")),
+    };
+    let bed: Bed =
+        serde_json::from_str(&text).map_err(|e| format!("not a bed checkpoint ({e})"))?;
+    bed.check(spec)?;
+    Ok(Some(bed))
+}
+
+/// Find a valid checkpoint for `spec` in `shipped` (read only) or `cache`, else pack the
+/// bed and save it in `cache`. A checkpoint that is corrupt or does not match the spec is
+/// re-packed, with the reason in [`Loaded::note`]; a packed bed that fails [`Bed::check`] is
+/// an error and is never saved.
+pub fn find_or_pack(spec: &PackingSpec, shipped: Option<&Path>, cache: &Path) -> Result<Loaded> {
+    spec.check_fits()?;
+    let mut notes = Vec::new();
+    let dirs = shipped
+        .map(|d| ("shipped bed", d))
+        .into_iter()
+        .chain(std::iter::once(("cached bed", cache)));
+    for (kind, dir) in dirs {
+        let path = bed_path(dir, spec);
+        match read_checked(&path, spec) {
+            Ok(Some(bed)) => {
+                return Ok(Loaded {
+                    bed,
+                    regenerated: false,
+                    file: path,
+                    note: (!notes.is_empty()).then(|| notes.join("; ")),
+                })
             }
+            Ok(None) => {}
+            Err(why) => notes.push(format!("{kind} {} not used: {why}", path.display())),
         }
     }
     let bed = pack(spec)?;
-    save(&bed, &path)?;
-    Ok((bed, true))
+    let file = bed_path(cache, spec);
+    save(&bed, &file)?;
+    Ok(Loaded {
+        bed,
+        regenerated: true,
+        file,
+        note: (!notes.is_empty()).then(|| format!("{}; re-packed", notes.join("; "))),
+    })
+}
+
+/// Load the checkpoint for `spec` from `dir` if it exists and passes [`Bed::check`], else
+/// pack and save it there (a scratch directory as both shipped beds and cache). Returns the
+/// bed and whether it was (re)generated.
+pub fn load_or_pack(spec: &PackingSpec, dir: &Path) -> Result<(Bed, bool)> {
+    let l = find_or_pack(spec, None, dir)?;
+    Ok((l.bed, l.regenerated))
 }
 
 /// Save a bed (atomically).
@@ -332,6 +803,113 @@ pub fn save(bed: &Bed, path: &Path) -> Result<()> {
 }
 
 impl Bed {
+    /// Check the checkpoint against the spec a run asks for: the same spec, the counts of
+    /// every per-sphere list, finite numbers throughout, every centre inside the box (below
+    /// the lid when there is one; an open box's bed may rise above the rim by at most one
+    /// diameter) and no overlap deeper than [`MAX_OVERLAP_FRACTION`] of the radius. The
+    /// reason is returned when it fails.
+    pub fn check(&self, spec: &PackingSpec) -> std::result::Result<(), String> {
+        let n = spec.count;
+        if self.spec != *spec {
+            let what = if self.spec.count != spec.count {
+                format!("{} spheres, the scene has {}", self.spec.count, spec.count)
+            } else if self.spec.radius_m != spec.radius_m {
+                format!(
+                    "radius {} m, the scene's is {} m",
+                    self.spec.radius_m, spec.radius_m
+                )
+            } else if self.spec.inner_size_m != spec.inner_size_m {
+                format!(
+                    "box {:?} m, the scene's is {:?} m",
+                    self.spec.inner_size_m, spec.inner_size_m
+                )
+            } else {
+                "packing parameters differ from the scene's".to_string()
+            };
+            return Err(format!("made for another scene: {what}"));
+        }
+        let lens = [
+            ("positions", self.positions.len(), n),
+            ("velocities", self.velocities.len(), n),
+            ("omegas", self.omegas.len(), n),
+        ];
+        for (what, got, want) in lens {
+            if got != want {
+                return Err(format!("{got} {what} for {want} spheres"));
+            }
+        }
+        let nw = 5 + usize::from(spec.lid_height_m.is_some());
+        if self.wall_fs.len() != n * nw {
+            return Err(format!(
+                "{} wall contact states, expected {} ({n} spheres × {nw} walls)",
+                self.wall_fs.len(),
+                n * nw
+            ));
+        }
+        let finite = |v: &V3| v.iter().all(|x| x.is_finite());
+        for (what, list) in [
+            ("position", &self.positions),
+            ("velocity", &self.velocities),
+            ("spin", &self.omegas),
+            ("wall shear force", &self.wall_fs),
+        ] {
+            if let Some(i) = list.iter().position(|v| !finite(v)) {
+                return Err(format!(
+                    "{what} {i} is not finite: {:?}",
+                    list[i].as_slice()
+                ));
+            }
+        }
+        for p in &self.pairs {
+            let (i, j) = (p.i as usize, p.j as usize);
+            if i >= n || j >= n || i == j {
+                return Err(format!("contact history names spheres {i}, {j} of {n}"));
+            }
+            if !(finite(&p.n) && finite(&p.tangential.fs)) {
+                return Err(format!("contact history of spheres {i}, {j} is not finite"));
+            }
+        }
+        let r = spec.radius_m;
+        let tol = MAX_OVERLAP_FRACTION * r;
+        let [lx, ly, lz] = spec.inner_size_m;
+        let ceiling = match spec.lid_height_m {
+            Some(h) => h - r + tol,
+            None => lz + r,
+        };
+        for (i, p) in self.positions.iter().enumerate() {
+            let inside = p.x >= r - tol
+                && p.x <= lx - r + tol
+                && p.y >= r - tol
+                && p.y <= ly - r + tol
+                && p.z >= r - tol
+                && p.z <= ceiling;
+            if !inside {
+                return Err(format!(
+                    "sphere {i} at ({:.4}, {:.4}, {:.4}) m is not inside the {lx} × {ly} × {lz} m \
+                     box{}",
+                    p.x,
+                    p.y,
+                    p.z,
+                    if spec.lid_height_m.is_some() {
+                        " under its lid"
+                    } else {
+                        " (open top: at most one diameter above the rim)"
+                    }
+                ));
+            }
+        }
+        let walls = box_walls(spec.inner_size_m, spec.lid_height_m);
+        let m = BedMetrics::of(&self.positions, r, spec.inner_size_m, &walls);
+        if m.max_overlap_fraction > MAX_OVERLAP_FRACTION {
+            return Err(format!(
+                "spheres overlap by {:.1} % of their radius (limit {:.0} %)",
+                100.0 * m.max_overlap_fraction,
+                100.0 * MAX_OVERLAP_FRACTION
+            ));
+        }
+        Ok(())
+    }
+
     /// A world holding this bed in a box with `walls` (the open box's five walls first, then
     /// an optional lid), restoring velocities, spins and contact history.
     pub fn world(
@@ -358,7 +936,7 @@ impl Bed {
         }
         w.vel.clone_from(&self.velocities);
         w.restore_pairs(&self.pairs);
-        let nw_old = 5;
+        let nw_old = if n > 0 { self.wall_fs.len() / n } else { 0 };
         let nw = w.walls.len();
         for i in 0..n {
             for k in 0..nw_old.min(nw) {

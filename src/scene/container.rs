@@ -4,12 +4,15 @@ use super::{Outcome, RunOptions, SceneDoc, SceneResult};
 use crate::error::Result;
 use crate::rig::container::{self, ContainerScene, PointOptions};
 
-/// Deserialise, check and resolve a container scene: `packing.bed_dir` and `output.dir`
-/// become paths relative to the scene file.
+/// Deserialise, check and resolve a container scene: `packing.bed_dir`, `packing.cache_dir`
+/// and `output.dir` become paths relative to the scene file.
 pub fn load(doc: &SceneDoc) -> Result<ContainerScene> {
     let mut s: ContainerScene = doc.deserialize()?;
     s.validate().map_err(|e| doc.locate(e))?;
     s.packing.bed_dir = doc.resolve(&s.packing.bed_dir);
+    if let Some(d) = s.packing.cache_dir.as_mut() {
+        *d = doc.resolve(&*d);
+    }
     if let Some(o) = s.output.as_mut() {
         if let Some(d) = o.dir.as_mut() {
             *d = doc.resolve(&*d);

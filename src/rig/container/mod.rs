@@ -39,7 +39,7 @@ pub mod result;
 pub mod run;
 pub mod spec;
 
-pub use result::{ContainerResult, HalvedPoint, PointResult};
+pub use result::{BedCompaction, ContainerResult, HalvedPoint, PointResult};
 pub use run::{prepare, run, run_at, sweep, PointOptions, Prepared};
 pub use spec::{
     BoxSpec, ContainerScene, Direction, DriveMode, Lid, OutputSpec, PackingOptions, ParticleSpec,

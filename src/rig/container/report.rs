@@ -31,10 +31,52 @@ pub fn report(res: &ContainerResult) -> Report {
         "  mean unbalanced / mean contact force",
         res.bed_unbalanced_ratio,
         "",
-    );
+    )
+    .note_last("at the end, after the rest without local damping (the settle met 1e-4)");
     r.row("  mean contact force", res.bed_mean_contact_force_n, "N")
         .note_last("thesis: 2.78e-2 N");
-    r.row("  top of the highest sphere", res.bed_top_m, "m");
+    if let Some(n) = &res.bed_note {
+        r.line(format!("note: {n}"));
+    }
+    let c = &res.bed_compaction;
+    r.row_text(
+        "  compaction (taps, relaxed without local damping)",
+        format!(
+            "{} taps, {}; height {:.4} → {:.4} m; {}",
+            c.taps,
+            match (c.converged, c.final_drift_d) {
+                (true, Some(d)) => format!("height steady (drift {d:.4} d over the last taps)"),
+                (false, Some(d)) => format!("STILL DRIFTING ({d:.4} d over the last taps)"),
+                (_, None) => "too few taps to judge the drift".to_string(),
+            },
+            c.height_before_m,
+            res.bed.bed_height_m,
+            if c.at_rest {
+                format!("at rest (kinetic energy {:.1e} J)", c.final_kinetic_j)
+            } else {
+                format!("NOT at rest (kinetic energy {:.1e} J)", c.final_kinetic_j)
+            }
+        ),
+    );
+    r.row(
+        "  bed height H = 2 × mean centre height",
+        res.bed.bed_height_m,
+        "m",
+    );
+    r.row(
+        "  packing fraction N·V/(Lx·Ly·H)",
+        res.bed.packing_fraction,
+        "",
+    )
+    .note_last("random close packing 0.64 (thesis 4.2.1)");
+    r.row(
+        "  coordination number (particle contacts per sphere)",
+        res.bed.coordination_number,
+        "",
+    )
+    .note_last("thesis 4.2.1: about 6 in a random packing");
+    r.row("  top of the highest sphere", res.bed_top_m, "m")
+        .note_last("peers (LIGGGHTS, Yade), open box: about 0.042 m");
     r.row_text(
         "drive",
         match res.drive_mode {
@@ -48,7 +90,18 @@ pub fn report(res: &ContainerResult) -> Report {
         r.row("displacement amplitude", p.amplitude_m, "m");
         r.row("Γ = Xω²/g", p.gamma, "");
         r.row_pm(
-            "dissipated power (DEM energy slope)",
+            if p.headline_steady {
+                "DISSIPATED POWER (steady state)"
+            } else {
+                "DISSIPATED POWER (not steady)"
+            },
+            p.headline_power_w,
+            p.headline_power_w_uncertainty,
+            "W",
+        )
+        .note_last(p.headline_basis.clone());
+        r.row_pm(
+            "dissipated power (DEM energy slope after the transient)",
             p.power_w,
             p.power_w_uncertainty,
             "W",
@@ -70,32 +123,6 @@ pub fn report(res: &ContainerResult) -> Report {
         r.row("  viscous part", p.viscous_power_w, "W");
         r.row("    normal", p.viscous_normal_power_w, "W");
         r.row("    shear", p.viscous_shear_power_w, "W");
-        if let Some(st) = &p.steady {
-            if st.steady {
-                r.row_pm(
-                    "steady dissipated power",
-                    st.power_w,
-                    st.power_w_uncertainty,
-                    "W",
-                )
-                .note_last(format!(
-                    "from t = {:.3} s ({} cycles); walls {:.4} W; transient excess {:.1} %",
-                    st.start_s,
-                    st.cycles,
-                    st.input_power_w,
-                    100.0 * st.transient_share
-                ));
-            } else {
-                r.line(format!(
-                    "not steady: dissipation ({:.4} W) and wall input ({:.4} W) still differ by {:.1} % over the last {} cycles; run about {:.2} s",
-                    st.power_w,
-                    st.input_power_w,
-                    100.0 * st.relative_difference,
-                    st.cycles,
-                    st.suggested_duration_s.unwrap_or(f64::NAN)
-                ));
-            }
-        }
         r.row("friction fraction", p.friction_fraction, "");
         if let Some(h) = &p.halved_dt {
             r.row("power at Δt/2", h.power_w, "W");
@@ -162,7 +189,7 @@ pub fn report(res: &ContainerResult) -> Report {
             "f_Hz",
             "X_m",
             "Γ",
-            "P_diss_W",
+            "P_W",
             "P_in_W",
             "ref_P_W",
             "fric",
@@ -176,11 +203,11 @@ pub fn report(res: &ContainerResult) -> Report {
             let h = p.halved_dt.as_ref();
             let opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map(f).unwrap_or("-".into());
             r.line(format!(
-                "{:>7.1} {:>9.2e} {:>6.3} {:>10.3e} {:>10.3e} {:>10} {:>6.3} {:>8} {:>10} {:>7} {:>8.1e} {:>8}",
+                "{:>7.1} {:>9.2e} {:>6.3} {:>10} {:>10.3e} {:>10} {:>6.3} {:>8} {:>10} {:>7} {:>8.1e} {:>8}",
                 p.frequency_hz,
                 p.amplitude_m,
                 p.gamma,
-                p.power_w,
+                format!("{:.3e}{}", p.headline_power_w, if p.headline_steady { " " } else { "*" }),
                 p.input_power_w,
                 opt(p.reference_power_w, &|v| format!("{v:.3e}")),
                 p.friction_fraction,
@@ -196,6 +223,10 @@ pub fn report(res: &ContainerResult) -> Report {
             .iter()
             .map(|p| p.ledger_closure_rel_error)
             .fold(0.0, f64::max);
+        r.line(
+            "P_W: steady-state dissipated power; * = not steady (slope after the transient, \
+             dissipation and wall input still differ by more than 2 % and their uncertainty)",
+        );
         r.row("worst ledger closure |residual|/dissipated", worst, "");
         let ps: f64 = res
             .points

@@ -5,7 +5,7 @@
 //! traces), and the optional outputs.
 
 use super::drive::{empty_run, instrument, Drive};
-use super::result::{ContainerResult, HalvedPoint, PointResult};
+use super::result::{BedCompaction, ContainerResult, HalvedPoint, PointResult};
 use super::spec::{packing_spec, points, ContainerScene, DriveMode, Lid, ShakePoint};
 use crate::dem::engine::Wall;
 use crate::dem::ledger::Ledger;
@@ -44,27 +44,39 @@ pub struct Prepared {
     pub regenerated: bool,
     /// Its checkpoint file.
     pub bed_file: PathBuf,
+    /// Why a checkpoint found was not used, if one was (the bed was re-packed).
+    pub note: Option<String>,
     walls: Vec<Wall>,
     escape: Vec<Wall>,
     /// Open box, or where the lid was lowered.
     pub lid: String,
 }
 
-/// Pack (or read) the scene's bed and build the box around it.
+/// Find the scene's bed (a shipped checkpoint in `packing.bed_dir`, read only, or the bed
+/// cache) or prepare it ([`packing`]), and build the box around it. The particles must fit
+/// the box (refused up front, packing fraction named); a checkpoint that does not match
+/// the scene is re-packed and the reason kept in [`Prepared::note`].
 pub fn prepare(s: &ContainerScene) -> Result<Prepared> {
     let spec = packing_spec(s);
-    let dir = s.packing.bed_dir.clone();
-    let (bed, regenerated) = packing::load_or_pack(&spec, &dir)?;
-    let bed_file = packing::bed_path(&dir, &spec);
+    let cache = s
+        .packing
+        .cache_dir
+        .clone()
+        .unwrap_or_else(packing::default_cache_dir);
+    let l = packing::find_or_pack(&spec, Some(&s.packing.bed_dir), &cache)?;
+    let bed = l.bed;
     let (lid_z, lid) = match s.box_.lid {
         Lid::Open => (None, "open-topped".to_string()),
-        Lid::Lowered => (
-            Some(bed.bed_top_m),
-            format!(
-                "lid lowered onto the bed at z = {:.4} m (box height {:.4} m)",
-                bed.bed_top_m, s.box_.inner_size_m[2]
-            ),
-        ),
+        Lid::Lowered => {
+            let h = s.box_.inner_size_m[2];
+            (
+                Some(h),
+                format!(
+                    "lid lowered to the box height z = {h:.4} m (gap to the highest sphere {:.2e} m)",
+                    h - bed.metrics.top_m
+                ),
+            )
+        }
     };
     let walls = packing::box_walls(s.box_.inner_size_m, lid_z);
     let escape = packing::escape_planes(
@@ -76,8 +88,9 @@ pub fn prepare(s: &ContainerScene) -> Result<Prepared> {
     );
     Ok(Prepared {
         bed,
-        regenerated,
-        bed_file,
+        regenerated: l.regenerated,
+        bed_file: l.file,
+        note: l.note,
         walls,
         escape,
         lid,
@@ -315,7 +328,13 @@ pub fn run_point(
         &crate::signal::steady::SteadyOptions::at(p.frequency_hz),
     )
     .ok();
+    let (headline_power_w, headline_power_w_uncertainty, headline_steady, headline_basis) =
+        headline(total, er.total.power_uncertainty_w, steady.as_ref());
     Ok(PointResult {
+        headline_power_w,
+        headline_power_w_uncertainty,
+        headline_steady,
+        headline_basis,
         frequency_hz: p.frequency_hz,
         amplitude_m: amp,
         gamma: crate::units::gamma(p.frequency_hz, amp),
@@ -353,6 +372,55 @@ pub fn run_point(
         files_written,
         ledger,
     })
+}
+
+/// The headline power: the steady-state value when the run reached steady state
+/// ([`crate::signal::steady`]: dissipation and wall input agree within 2 % or their
+/// uncertainty), else the after-transient slope, flagged, with a suggested duration.
+fn headline(
+    slope_w: f64,
+    slope_u: f64,
+    st: Option<&crate::signal::steady::SteadyState>,
+) -> (f64, f64, bool, String) {
+    match st {
+        Some(st) if st.steady => (
+            st.power_w,
+            st.power_w_uncertainty,
+            true,
+            format!(
+                "steady from t = {:.3} s ({} cycles): dissipation and wall input {:.4} W agree \
+                 ({:+.1} %); transient excess {:.1} % of all dissipation",
+                st.start_s,
+                st.cycles,
+                st.input_power_w,
+                100.0 * st.relative_difference,
+                100.0 * st.transient_share
+            ),
+        ),
+        Some(st) => (
+            slope_w,
+            slope_u,
+            false,
+            format!(
+                "NOT STEADY: dissipation ({:.4} W) and wall input ({:.4} W) still differ by \
+                 {:.1} % over the last {} cycles; the value is the slope after the transient; \
+                 run about {:.2} s",
+                st.power_w,
+                st.input_power_w,
+                100.0 * st.relative_difference,
+                st.cycles,
+                st.suggested_duration_s.unwrap_or(0.0)
+            ),
+        ),
+        None => (
+            slope_w,
+            slope_u,
+            false,
+            "NOT STEADY: too few whole cycles to judge (at least 5); the value is the slope \
+             after the transient"
+                .to_string(),
+        ),
+    }
 }
 
 /// Run a container scene: settle (or load) the bed, run every operating point (in
@@ -414,6 +482,16 @@ pub fn run(s: &ContainerScene, o: &PointOptions, halve_dt: bool) -> Result<Conta
         bed_unbalanced_ratio: prep.bed.unbalanced_ratio,
         bed_mean_contact_force_n: prep.bed.mean_contact_force_n,
         bed_top_m: prep.bed.bed_top_m,
+        bed_note: prep.note.clone(),
+        bed: prep.bed.metrics,
+        bed_compaction: BedCompaction {
+            taps: prep.bed.compaction.taps,
+            converged: prep.bed.compaction.converged,
+            height_before_m: prep.bed.compaction.height_before_m,
+            final_drift_d: prep.bed.compaction.final_drift_d,
+            at_rest: prep.bed.compaction.at_rest,
+            final_kinetic_j: prep.bed.compaction.final_kinetic_j,
+        },
         reference_source: s.reference.as_ref().map(|r| r.source.clone()),
         points,
         run_time_s: sw.seconds(),

@@ -2,7 +2,7 @@
 //! checks. Paths in a scene (`packing.bed_dir`, `output.dir`) are resolved against the scene
 //! file by the scene layer before the rig sees them.
 
-use crate::dem::packing::PackingSpec;
+use crate::dem::packing::{Compaction, PackingSpec};
 use crate::dem::params::{ContactOptions, PairParams};
 use crate::error::{InputError, Result};
 use crate::rig::sensors::SensorSpec;
@@ -33,7 +33,8 @@ pub enum Lid {
     /// Open-topped (chapter 4's box), the default.
     #[default]
     Open,
-    /// A lid lowered onto the settled bed (touching its highest sphere) before shaking.
+    /// A lid lowered after compaction to the box's height (`inner_size_m[2]`), onto the
+    /// bed, before shaking (bed preparation step 5, [`crate::dem::packing`]).
     Lowered,
 }
 
@@ -52,7 +53,7 @@ pub struct BoxSpec {
     /// Box mass, kg; default from the walls' volume × density.
     #[serde(default)]
     pub mass_kg: Option<f64>,
-    /// Open or lid lowered onto the bed.
+    /// Open, or a lid lowered to the box height onto the prepared bed.
     #[serde(default)]
     pub lid: Lid,
     /// Open box: a sphere centre this far above the rim has left the box, m.
@@ -142,9 +143,17 @@ pub struct PackingOptions {
     /// Packing step limit (2e5).
     #[serde(default = "d_max_steps")]
     pub max_steps: u64,
-    /// Checkpoint directory, relative to the scene file (default `beds`).
+    /// Shipped beds, relative to the scene file (default `beds`): only read, never written.
     #[serde(default = "d_bed_dir")]
     pub bed_dir: PathBuf,
+    /// Where a bed this run packs is saved, relative to the scene file; default the user
+    /// bed cache ([`crate::dem::packing::default_cache_dir`]), never the repository.
+    #[serde(default)]
+    pub cache_dir: Option<PathBuf>,
+    /// Compaction by tapping and the rest criterion ([`Compaction`], module
+    /// [`crate::dem::packing`]).
+    #[serde(default)]
+    pub compaction: Compaction,
 }
 
 impl Default for PackingOptions {
@@ -159,6 +168,8 @@ impl Default for PackingOptions {
             unbalanced_ratio: d_ratio(),
             max_steps: d_max_steps(),
             bed_dir: d_bed_dir(),
+            cache_dir: None,
+            compaction: Compaction::default(),
         }
     }
 }
@@ -427,7 +438,7 @@ impl ContainerScene {
     /// prescribed motion, Δt = 1e-5 s, 0.6 s of shaking with 0.1 s transient, default
     /// instruments) with `count` spheres shaken along `direction` ("vertical",
     /// "horizontal"), at `frequency_hz` with displacement amplitude `amplitude_m`. The settled
-    /// bed is cached in `bed_dir` (absolute, or relative to the working directory). For
+    /// bed is read from and cached in `bed_dir` (absolute, or relative to the working directory). For
     /// library users such as frequency sweeps: change fields, then call [`run`] or [`sweep`].
     pub fn table_7_1(
         count: usize,
@@ -457,9 +468,13 @@ impl ContainerScene {
             particle_particle: PairParams::table_7_1_particle_particle(),
             particle_wall: PairParams::table_7_1_particle_wall(),
             contact_model: ContactOptions::default(),
-            packing: PackingOptions {
-                bed_dir: bed_dir.into(),
-                ..Default::default()
+            packing: {
+                let dir: PathBuf = bed_dir.into();
+                PackingOptions {
+                    bed_dir: dir.clone(),
+                    cache_dir: Some(dir),
+                    ..Default::default()
+                }
             },
             shaking: ShakingSpec {
                 mode: DriveMode::Prescribed,
@@ -524,6 +539,32 @@ impl ContainerScene {
             return Err(bad(
                 "shaking.transient_s",
                 "must be ≥ 0 and shorter than duration_s".into(),
+            ));
+        }
+        // Spheres that cannot fit the box are refused before any work (packing fraction
+        // named).
+        if let Err(e) = packing_spec(s).check_fits() {
+            return Err(bad("particles.count", e.to_string()));
+        }
+        let c = &s.packing.compaction;
+        for (k, v) in [
+            ("tap_acceleration_g", c.tap_acceleration_g),
+            ("tap_frequency_hz", c.tap_frequency_hz),
+            ("height_tolerance", c.height_tolerance),
+            ("kinetic_tolerance", c.kinetic_tolerance),
+            ("relax_max_s", c.relax_max_s),
+        ] {
+            if !pos(v) {
+                return Err(bad(
+                    &format!("packing.compaction.{k}"),
+                    "must be positive and finite".into(),
+                ));
+            }
+        }
+        if c.min_taps > c.max_taps || c.window_taps == 0 {
+            return Err(bad(
+                "packing.compaction.max_taps",
+                "needs min_taps ≤ max_taps and window_taps ≥ 1".into(),
             ));
         }
         if let Err(m) = s.shaking.direction.vector() {
@@ -601,5 +642,7 @@ pub fn packing_spec(s: &ContainerScene) -> PackingSpec {
         local_damping: p.local_damping,
         unbalanced_ratio: p.unbalanced_ratio,
         max_steps: p.max_steps,
+        compaction: p.compaction.clone(),
+        lid_height_m: (s.box_.lid == Lid::Lowered).then_some(s.box_.inner_size_m[2]),
     }
 }
