@@ -119,6 +119,11 @@ fn one_sphere_on_the_floor_is_the_base_excited_sdof() {
     let mut s = ContainerScene::table_7_1(1, "vertical", 100.0, 1e-7, dir.path());
     s.box_.inner_size_m = [0.05, 0.05, 0.04];
     s.packing.growth_steps = 1000;
+    // Bed preparation ends (without local damping) once the kinetic energy is below
+    // tolerance × m·g·d; the default 1e-6 leaves an oscillation of up to √(2·1e-6·m·g·d/k) =
+    // 2.2e-7 m on the wall spring, whose 3e-10 J would swamp the 1e-11 W this test measures
+    // (closure 0.19 at 100 Hz). At 1e-12 the sphere is at rest to 2e-10 m.
+    s.packing.compaction.kinetic_tolerance = 1e-12;
     s.shaking.duration_s = 0.2;
     s.shaking.transient_s = 0.04;
     s.shaking.frequency_hz = None;
@@ -128,14 +133,10 @@ fn one_sphere_on_the_floor_is_the_base_excited_sdof() {
         .collect();
     let (m, k, zeta, x) = (0.00211, 13000.0, 0.2, 1e-7);
     let prep = container::prepare(&s).unwrap();
-    // the sphere rests on the floor: its top at 2R − mg/k (static overlap, analytic), up to
-    // the oscillation the rest criterion still allows (bed preparation ends, without local
-    // damping, once the kinetic energy is below 1e-6·m·g·d: an amplitude on the wall spring
-    // of at most √(2·1e-6·m·g·d/k) = 2.2e-7 m; measured 7.8e-8 m)
+    // the sphere rests on the floor: its top at 2R − mg/k (static overlap, analytic)
     let top = 0.0151 - m * 9.81 / k;
-    let bound = (2.0 * 1e-6 * m * 9.81 * 0.0151 / k).sqrt();
     assert!(
-        (prep.bed.bed_top_m - top).abs() < bound,
+        (prep.bed.bed_top_m - top).abs() < 1e-8,
         "{} vs {top}",
         prep.bed.bed_top_m
     );

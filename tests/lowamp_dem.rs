@@ -31,6 +31,9 @@ friction_coefficient = 1.0
 seed = 4
 growth_steps = 1000
 cache_dir = "cache"
+# rest to 1e-12 N·m·g·d, not the default 1e-6: the default's residual vibration (about
+# 2e-7 W of background) would swamp the 1e-8 m drive this test runs
+compaction = { kinetic_tolerance = 1e-12 }
 [shaking]
 direction = "horizontal"
 frequency_hz = 100.0

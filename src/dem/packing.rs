@@ -269,7 +269,8 @@ pub struct CompactionLog {
     pub height_before_m: f64,
     /// H after each tap, m.
     pub heights_m: Vec<f64>,
-    /// |H_k − H_(k−window)| / d at the last tap (`None`: fewer taps than the window).
+    /// |H_k − H_(k−window)| / d at the last tap (`None`, absent: fewer taps than the window).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub final_drift_d: Option<f64>,
     /// Kinetic energy at the end, J.
     pub final_kinetic_j: f64,
@@ -295,7 +296,9 @@ pub struct BedMetrics {
     pub wall_contacts_per_sphere: f64,
     /// Highest sphere top, m.
     pub top_m: f64,
-    /// Gap between the highest sphere top and the lid (negative: pressed), m.
+    /// Gap between the highest sphere top and the lid (negative: pressed), m; absent for an
+    /// open box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lid_gap_m: Option<f64>,
     /// Deepest overlap (pair or wall) over the radius.
     pub max_overlap_fraction: f64,

@@ -127,7 +127,8 @@ pub struct BedCompaction {
     pub converged: bool,
     /// Equivalent bed height before the taps, m.
     pub height_before_m: f64,
-    /// Height drift over the last window of taps, in diameters.
+    /// Height drift over the last window of taps, in diameters (absent: too few taps).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub final_drift_d: Option<f64>,
     /// The final rest met the kinetic-energy criterion.
     pub at_rest: bool,
@@ -158,7 +159,8 @@ pub struct ContainerResult {
     pub bed_mean_contact_force_n: f64,
     /// Settled bed: top of the highest sphere, m.
     pub bed_top_m: f64,
-    /// Why a checkpoint found was not used (re-packed), if one was.
+    /// Why a checkpoint found was not used (re-packed), if one was (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub bed_note: Option<String>,
     /// The prepared bed's height, packing fraction and coordination
     /// ([`crate::dem::packing::BedMetrics`]).
