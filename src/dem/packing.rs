@@ -693,7 +693,7 @@ fn relid(w: &World, walls: Vec<Wall>, escape: Vec<Wall>) -> Result<World> {
     let (nw_old, nw) = (w.walls.len(), w2.walls.len());
     for i in 0..n {
         for k in 0..nw_old.min(nw) {
-            w2.wall_contacts[i * nw + k] = w.wall_contacts[i * nw_old + k].clone();
+            w2.wall_contacts[i * nw + k] = w.wall_contacts[i * nw_old + k];
         }
     }
     w2.time = w.time;
@@ -939,7 +939,7 @@ impl Bed {
         }
         w.vel.clone_from(&self.velocities);
         w.restore_pairs(&self.pairs);
-        let nw_old = if n > 0 { self.wall_fs.len() / n } else { 0 };
+        let nw_old = self.wall_fs.len().checked_div(n).unwrap_or(0);
         let nw = w.walls.len();
         for i in 0..n {
             for k in 0..nw_old.min(nw) {
