@@ -40,6 +40,7 @@ friction_coefficient = 1.0
 [packing]
 seed = 4
 growth_steps = 1000
+cache_dir = "cache"
 [shaking]
 direction = "vertical"
 frequency_hz = 50.0
@@ -118,6 +119,11 @@ fn one_sphere_on_the_floor_is_the_base_excited_sdof() {
     let mut s = ContainerScene::table_7_1(1, "vertical", 100.0, 1e-7, dir.path());
     s.box_.inner_size_m = [0.05, 0.05, 0.04];
     s.packing.growth_steps = 1000;
+    // Bed preparation ends (without local damping) once the kinetic energy is below
+    // tolerance × m·g·d; the default 1e-6 leaves an oscillation of up to √(2·1e-6·m·g·d/k) =
+    // 2.2e-7 m on the wall spring, whose 3e-10 J would swamp the 1e-11 W this test measures
+    // (closure 0.19 at 100 Hz). At 1e-12 the sphere is at rest to 2e-10 m.
+    s.packing.compaction.kinetic_tolerance = 1e-12;
     s.shaking.duration_s = 0.2;
     s.shaking.transient_s = 0.04;
     s.shaking.frequency_hz = None;
@@ -278,7 +284,18 @@ fn lid_and_shaker_mode() {
         &scene("mode = \"shaker\"", "lowered", NOISY_RIG),
     );
     let r = container::run(&s, &PointOptions::default(), false).unwrap();
-    assert!(r.lid.starts_with("lid lowered onto the bed"), "{}", r.lid);
+    assert!(
+        r.lid
+            .starts_with("lid lowered to the box height z = 0.0400 m"),
+        "{}",
+        r.lid
+    );
+    // prepared under the lid: every sphere top below it (bed preparation step 5)
+    assert!(
+        r.bed.top_m <= 0.040 + 1e-4 && r.bed.lid_gap_m.is_some(),
+        "{:?}",
+        r.bed
+    );
     let pt = &r.points[0];
     assert!(pt.ledger_closure_rel_error < 5e-3);
     assert!(pt.rig_vs_ledger_rel_diff.unwrap().abs() < 0.02, "{pt:?}");
