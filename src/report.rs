@@ -233,20 +233,74 @@ impl Report {
         s
     }
 
-    /// Print to stdout: JSON (one object) if `as_json`, else the table.
-    pub fn emit(&self, as_json: bool) {
-        use std::io::Write;
-        let text = if as_json {
+    /// A warning: a result outside its physical bounds (or another reason to doubt it).
+    /// Printed under the table as `warning: …` and gathered in JSON `warnings` (after any
+    /// warnings the result itself carries).
+    pub fn warning(&mut self, text: impl Into<String>) -> &mut Self {
+        let t: String = text.into();
+        self.notes.push(format!("warning: {t}"));
+        match self.json.get_mut("warnings") {
+            Some(Value::Array(a)) => a.push(Value::String(t)),
+            _ => {
+                self.json
+                    .insert("warnings".into(), Value::Array(vec![Value::String(t)]));
+            }
+        }
+        self
+    }
+
+    /// Remove every `null` from the JSON objects (recursively). Call once the result's
+    /// numbers are known finite: a `null` is then an absent option, which is omitted.
+    pub fn drop_nulls(&mut self) -> &mut Self {
+        let mut v = Value::Object(std::mem::take(&mut self.json));
+        drop_nulls(&mut v);
+        if let Value::Object(m) = v {
+            self.json = m;
+        }
+        self
+    }
+
+    /// The text [`Self::emit`] prints: JSON (one object) if `as_json`, else the table.
+    pub fn render(&self, as_json: bool) -> String {
+        if as_json {
             let mut j =
                 serde_json::to_string_pretty(&self.to_json()).unwrap_or_else(|_| "{}".into());
             j.push('\n');
             j
         } else {
             self.to_table()
-        };
-        // A closed pipe (`grainrig … | head`) is not an error worth a panic: stop quietly.
-        let mut out = std::io::stdout().lock();
-        let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
+        }
+    }
+
+    /// Print to stdout: JSON (one object) if `as_json`, else the table. A write error (a full
+    /// disk behind `> file`, `> /dev/full`) is returned; a reader that closed the pipe
+    /// (`grainrig … | head`) took what it wanted and is not an error.
+    pub fn emit(&self, as_json: bool) -> std::io::Result<()> {
+        write_stdout(&self.render(as_json))
+    }
+}
+
+/// Write `text` to stdout and flush it; a closed pipe is not an error, any other failure is.
+pub fn write_stdout(text: &str) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r,
+    }
+}
+
+/// Remove, recursively, every object key whose value is `null`.
+pub fn drop_nulls(v: &mut Value) {
+    match v {
+        Value::Object(m) => {
+            m.retain(|_, x| !x.is_null());
+            for x in m.values_mut() {
+                drop_nulls(x);
+            }
+        }
+        Value::Array(a) => a.iter_mut().for_each(drop_nulls),
+        _ => {}
     }
 }
 
@@ -306,6 +360,24 @@ mod tests {
         assert_eq!(j["loss_factor_uncertainty"], 0.01);
         assert!(j["bad_w"].is_null());
         assert!(r.to_table().contains("0.5000 W"));
+    }
+
+    /// Absent options (null once the numbers are known finite) are omitted, at any depth.
+    #[test]
+    fn nulls_dropped_recursively_and_warnings_gathered() {
+        let mut r = Report::for_result(
+            "t",
+            &serde_json::json!({"a": null, "b": {"c": null, "d": 1}, "e": [{"f": null}],
+                                "warnings": ["rig: contacts opened"]}),
+        );
+        r.warning("loss_factor = -30.80 is outside its physical bound");
+        r.drop_nulls();
+        let j = r.to_json();
+        assert_eq!(j["b"], serde_json::json!({"d": 1}));
+        assert_eq!(j["e"], serde_json::json!([{}]));
+        assert!(j.get("a").is_none());
+        assert_eq!(j["warnings"].as_array().unwrap().len(), 2);
+        assert!(r.to_table().contains("warning: loss_factor"));
     }
 
     #[test]

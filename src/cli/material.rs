@@ -634,7 +634,8 @@ fn master(a: MasterArgs) -> anyhow::Result<()> {
     };
     plot_lines(&mut r, &plots);
     r.num("run_time_s", "run time", sw.seconds(), "s");
-    r.emit(a.json);
+    r.emit(a.json)
+        .context("writing the report to standard output")?;
     Ok(())
 }
 
@@ -834,7 +835,8 @@ fn fit(a: FitArgs) -> anyhow::Result<()> {
     }
     plot_lines(&mut r, &plots);
     r.num("run_time_s", "run time", sw.seconds(), "s");
-    r.emit(a.json);
+    r.emit(a.json)
+        .context("writing the report to standard output")?;
     Ok(())
 }
 
@@ -925,7 +927,8 @@ fn query(a: QueryArgs) -> anyhow::Result<()> {
     }
     plot_lines(&mut r, &plots);
     r.num("run_time_s", "run time", sw.seconds(), "s");
-    r.emit(a.json);
+    r.emit(a.json)
+        .context("writing the report to standard output")?;
     Ok(())
 }
 
@@ -1038,6 +1041,7 @@ fn kv(a: KvArgs) -> anyhow::Result<()> {
     }
     plot_lines(&mut r, &plots);
     r.num("run_time_s", "run time", sw.seconds(), "s");
-    r.emit(a.json);
+    r.emit(a.json)
+        .context("writing the report to standard output")?;
     Ok(())
 }

@@ -68,6 +68,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         phases: out.phases,
         sensitivity: out.sensitivity,
     };
-    super::sweep::emit(&m.study, &r, None, a.json);
+    super::sweep::emit(&m.study, &r, None, a.json)?;
     Ok(())
 }

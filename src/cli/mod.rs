@@ -4,6 +4,7 @@ pub mod analyse;
 pub mod material;
 pub mod merge;
 pub mod run;
+pub mod stability;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -26,6 +27,8 @@ enum Command {
     Run(run::Args),
     /// Run a study: a sweep over scene keys or a sensitivity sample (resumable, shardable).
     Sweep(Box<sweep::Args>),
+    /// The stability matrix: small scenes on stiff and extreme cases, printed as a table.
+    Stability(stability::Args),
     /// Join the partial results of a sharded study (`sweep --shard K/N`).
     Merge(merge::Args),
 }
@@ -38,5 +41,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Run(a) => run::run(a),
         Command::Sweep(a) => sweep::run(*a),
         Command::Merge(a) => merge::run(a),
+        Command::Stability(a) => stability::run(a),
     }
 }

@@ -131,7 +131,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| spec::default_out_dir(&study));
     let ctl = RunControl {
-        threads: a.threads,
+        threads: a.threads.map(|n| {
+            let (n, note) = super::run::cap_threads(n);
+            if let Some(note) = note {
+                eprintln!("grainrig: {note}");
+            }
+            n
+        }),
         shard,
         max_points: a.max_points,
         progress: !a.quiet,
@@ -140,7 +146,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     let r = study::run_study(&study, exp.as_ref(), &out_dir, &ctl)
         .with_context(|| format!("study {}", study.stem))?;
-    emit(&study, &r, shard, a.json);
+    emit(&study, &r, shard, a.json)?;
     Ok(())
 }
 
@@ -149,8 +155,12 @@ fn sensitivity_json(s: &[SensitivityResult]) -> Value {
 }
 
 /// Print a study run: one JSON object, or the summary, the results table and the files.
-pub fn emit(study: &Study, r: &StudyRun, shard: Option<Shard>, as_json: bool) {
-    use std::io::Write;
+pub fn emit(
+    study: &Study,
+    r: &StudyRun,
+    shard: Option<Shard>,
+    as_json: bool,
+) -> anyhow::Result<()> {
     let files: Vec<String> = r.files.iter().map(|f| f.display().to_string()).collect();
     let text = if as_json {
         let mut v = json!({
@@ -189,8 +199,8 @@ pub fn emit(study: &Study, r: &StudyRun, shard: Option<Shard>, as_json: bool) {
     } else {
         summary_text(study, r, shard)
     };
-    let mut out = std::io::stdout().lock();
-    let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
+    grainrig::report::write_stdout(&text)
+        .map_err(|e| anyhow::anyhow!("writing the report to standard output: {e}"))
 }
 
 fn summary_text(study: &Study, r: &StudyRun, shard: Option<Shard>) -> String {

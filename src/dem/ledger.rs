@@ -78,10 +78,25 @@ impl Ledger {
     pub fn residual_j(&self) -> f64 {
         self.mechanical_j() - self.reference_energy_j - self.wall_work_j + self.dissipated_j()
     }
-    /// |residual| / dissipated (the figure the acceptance criterion bounds; NaN if nothing
-    /// was dissipated).
+    /// |residual| / dissipated (the figure the acceptance criterion bounds). A bed that
+    /// dissipates (almost) nothing — elastic and frictionless, or not sliding — makes that
+    /// ratio meaningless (0/0, or a rounding residual over 1e-16 J): when the dissipated
+    /// energy is below a millionth of the energy the bed moved (|wall work|, or its kinetic
+    /// and spring energy if larger), the residual is taken relative to the energy moved —
+    /// the energy drift. NaN only if nothing moved at all.
     pub fn relative_closure_error(&self) -> f64 {
-        self.residual_j().abs() / self.dissipated_j()
+        let d = self.dissipated_j();
+        let moved = self.wall_work_j.abs().max(
+            self.kinetic_translational_j
+                + self.kinetic_rotational_j
+                + self.spring_normal_j
+                + self.spring_shear_j,
+        );
+        if d > 1e-6 * moved {
+            self.residual_j().abs() / d
+        } else {
+            self.residual_j().abs() / moved
+        }
     }
     /// Zero the cumulative works and take the current mechanical energy as the reference.
     pub fn reset(&mut self) {

@@ -24,12 +24,38 @@ pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
     let scene_dir = s.output.as_ref().and_then(|o| o.dir.clone());
     let po = PointOptions {
         time_step_s: None,
-        output: opts.plan(&doc.stem(), scene_dir.as_deref()),
+        output: opts.checked_plan(&doc.stem(), scene_dir.as_deref())?,
     };
-    let res = container::run(&s, &po, opts.halve_dt).map_err(|e| doc.locate(e))?;
+    let res = container::run(&s, &po, opts.halve_dt).map_err(|e| doc.locate(name_step(e)))?;
     let report = container::report::report(&res);
     Ok(Outcome {
         result: SceneResult::Container(res),
         report,
+        warnings: Vec::new(),
     })
+}
+
+/// A time step refused by the DEM's guard (eq 6-17) names the phase it was refused in; in a
+/// scene that is a key: the packing phase runs at `packing.time_step_s` (a step of its own,
+/// hidden behind the scene's `time_step_s`), the shaking phases at `time_step_s`. Name it, so
+/// the user changes the step that was refused.
+fn name_step(e: crate::error::Error) -> crate::error::Error {
+    use crate::error::{Error, InputError};
+    match e {
+        Error::Simulation {
+            time_s, message, ..
+        } if message.contains("above the stable limit") => {
+            let key = if message.contains("during packing") {
+                "packing.time_step_s"
+            } else {
+                "time_step_s"
+            };
+            InputError::key(
+                key,
+                format!("refused at t = {time_s:.3e} s: {message} (set {key} lower)"),
+            )
+            .into()
+        }
+        other => other,
+    }
 }

@@ -80,6 +80,26 @@ pub struct SceneDoc {
     overrides: Vec<Override>,
 }
 
+/// Largest scene file accepted, bytes: a scene is a few kilobytes; a larger file is not one.
+pub const MAX_SCENE_BYTES: u64 = 4 << 20;
+
+/// Longest line of a scene file, bytes.
+pub const MAX_SCENE_LINE_BYTES: usize = 64 << 10;
+
+/// Longest excerpt of the user's text an error message quotes, characters.
+pub const MAX_QUOTE_CHARS: usize = 120;
+
+/// `s` cut to [`MAX_QUOTE_CHARS`] characters, with the length of what was left out.
+pub fn excerpt(s: &str) -> String {
+    let n = s.chars().count();
+    if n <= MAX_QUOTE_CHARS {
+        s.to_string()
+    } else {
+        let head: String = s.chars().take(MAX_QUOTE_CHARS).collect();
+        format!("{head}… ({} more characters)", n - MAX_QUOTE_CHARS)
+    }
+}
+
 fn line_at(text: &str, byte: usize) -> usize {
     text[..byte.min(text.len())].matches('\n').count() + 1
 }
@@ -87,14 +107,46 @@ fn line_at(text: &str, byte: usize) -> usize {
 impl SceneDoc {
     /// Read and parse a scene file.
     pub fn read(path: &Path) -> Result<Self> {
+        let size = std::fs::metadata(path)
+            .map_err(|source| Error::Io {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .len();
+        if size > MAX_SCENE_BYTES {
+            return Err(InputError::new(
+                path,
+                format!(
+                    "{size} bytes is not a scene file (at most {MAX_SCENE_BYTES} bytes are read)"
+                ),
+            )
+            .into());
+        }
         let text = crate::io::read_to_string(path)?;
         Self::from_text(path, &text)
     }
 
     /// Parse scene text; `path` names it in errors and anchors relative paths.
     pub fn from_text(path: &Path, text: &str) -> Result<Self> {
+        if let Some((i, l)) = text
+            .split('\n')
+            .enumerate()
+            .find(|(_, l)| l.len() > MAX_SCENE_LINE_BYTES)
+        {
+            return Err(InputError::new(
+                path,
+                format!(
+                    "line of {} bytes is longer than the {MAX_SCENE_LINE_BYTES} a scene line may \
+                     have: {}",
+                    l.len(),
+                    excerpt(l)
+                ),
+            )
+            .at_line(i + 1)
+            .into());
+        }
         let doc = text.parse::<DocumentMut>().map_err(|e| {
-            let mut ie = InputError::new(path, e.message().to_string());
+            let mut ie = InputError::new(path, excerpt(e.message()));
             if let Some(s) = e.span() {
                 ie = ie.at_line(line_at(text, s.start));
             }
@@ -305,6 +357,7 @@ impl SceneDoc {
                 let path = e.path().to_string();
                 let inner = e.into_inner();
                 let msg = inner.message().to_string();
+                let quoted = excerpt(&msg);
                 // Unknown keys: the path stops at the containing table; add the key.
                 let mut field = if path == "." { String::new() } else { path };
                 if let Some(k) = unknown_field_name(&msg)
@@ -316,7 +369,7 @@ impl SceneDoc {
                         format!("{field}.{k}")
                     };
                 }
-                let mut ie = InputError::new(PathBuf::new(), msg);
+                let mut ie = InputError::new(PathBuf::new(), quoted);
                 if !field.is_empty() {
                     ie = ie.field(field.clone());
                 }

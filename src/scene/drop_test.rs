@@ -91,11 +91,12 @@ pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
         thesis: sc.thesis.clone(),
     };
     let scene_dir = sc.output_dir.as_ref().map(|p| doc.resolve(p));
-    let plan = opts.plan(&doc.stem(), scene_dir.as_deref());
+    let plan = opts.checked_plan(&doc.stem(), scene_dir.as_deref())?;
     let res = drop::run(&d, &sc.camera, &sc.integration, labels, &plan)?;
     let report = drop::report::report(&res);
     Ok(Outcome {
         result: SceneResult::DropTest(res),
         report,
+        warnings: Vec::new(),
     })
 }

@@ -164,7 +164,7 @@ pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
     let clock = Stopwatch::start();
     let (sc, study) = load(doc)?;
     let scene_dir = sc.output_dir.as_ref().map(|p| doc.resolve(p));
-    let plan = opts.plan(&doc.stem(), scene_dir.as_deref());
+    let plan = opts.checked_plan(&doc.stem(), scene_dir.as_deref())?;
     let mut model = experiment::evaluate(&study, &plan)?;
     let dem = match &sc.dem {
         Some(spec) => Some(dem_route(doc, &study, &model, spec, &sc)?),
@@ -201,6 +201,7 @@ pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
     Ok(Outcome {
         result: SceneResult::Lowamp(Box::new(res)),
         report: full,
+        warnings: Vec::new(),
     })
 }
 

@@ -12,10 +12,13 @@
 //! - one adapter per kind (`container`, `drop_test`, `particle_rig`, `sdof_slider`, `lowamp`):
 //!   deserialise the kind's spec, resolve its paths and materials, call the rig or model,
 //!   and return its typed result with the report built from it;
-//! - [`study`]: scenes as the study engine's experiments (sweep any key of any kind).
+//! - [`study`]: scenes as the study engine's experiments (sweep any key of any kind);
+//! - [`checks`]: every result checked before it is reported — all numbers finite (or the
+//!   run fails naming the quantity), physical bounds as warnings (`--strict` fails on them).
 //!
 //! Data flow: scene → model → rig → traces → analyser → typed result → report.
 
+pub mod checks;
 pub mod container;
 pub mod doc;
 pub mod drop_test;
@@ -25,6 +28,7 @@ pub mod material;
 pub mod options;
 pub mod particle_rig;
 pub mod sdof_slider;
+pub mod stability;
 pub mod study;
 
 pub use doc::{Override, SceneDoc};
@@ -103,14 +107,21 @@ fn flatten(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, f64)>) {
 pub struct Outcome {
     /// The typed result.
     pub result: SceneResult,
-    /// The report built from it.
+    /// The report built from it (with the warnings, absent options omitted from its JSON).
     pub report: Report,
+    /// Results outside their physical bounds ([`checks::bounds`]); `grainrig run --strict`
+    /// fails when there is any.
+    pub warnings: Vec<checks::Warning>,
 }
 
-/// Run a scene document, dispatching on its `kind`.
+/// Run a scene document, dispatching on its `kind`; every output directory is checked
+/// writable before the run starts, and the result is checked before it is reported
+/// ([`checks`]): a non-finite number fails the run naming the quantity, a result outside its
+/// physical bounds is reported with a warning.
 pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
     let kind = doc.kind()?;
-    match kind.as_str() {
+    opts.check_writable()?;
+    let mut outcome = match kind.as_str() {
         "container" => container::run(doc, opts),
         "drop-test" => drop_test::run(doc, opts),
         "particle-rig" => particle_rig::run(doc, opts),
@@ -119,13 +130,26 @@ pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
         other => Err(InputError::new(
             doc.path(),
             format!(
-                "unknown scene kind '{other}' (use \"container\", \"particle-rig\", \"drop-test\", \"sdof-slider\" or \"lowamp\")"
+                "unknown scene kind '{}' (use \"container\", \"particle-rig\", \"drop-test\", \"sdof-slider\" or \"lowamp\")",
+                doc::excerpt(other)
             ),
         )
         .field("kind")
         .at_line(doc.line_of("kind").unwrap_or(1))
         .into()),
+    }?;
+    checks::require_finite(&format!("{}", doc.path().display()), &outcome.result)?;
+    let cx = checks::Context {
+        sphere_radius_m: (kind == "drop-test")
+            .then(|| doc.get_f64("sphere.diameter_m").map(|d| d / 2.0))
+            .flatten(),
+    };
+    outcome.warnings = checks::bounds(&outcome.result, &cx);
+    for w in &outcome.warnings {
+        outcome.report.warning(w.to_string());
     }
+    outcome.report.drop_nulls();
+    Ok(outcome)
 }
 
 /// Read a scene file and run it.

@@ -3,6 +3,7 @@
 //! relative to the scene file); figures go to `--plot-dir`; every file is named
 //! `<scene stem>-<what>.<ext>` ([`crate::io::OutputPlan`]).
 
+use crate::error::{Error, Result};
 use crate::io::OutputPlan;
 use std::path::{Path, PathBuf};
 
@@ -35,4 +36,49 @@ impl RunOptions {
             svg: self.svg,
         }
     }
+
+    /// [`Self::plan`], with its directories checked writable first ([`check_dir_writable`]):
+    /// a run that could not write its results fails before it simulates anything.
+    pub fn checked_plan(&self, stem: &str, scene_dir: Option<&Path>) -> Result<OutputPlan> {
+        let plan = self.plan(stem, scene_dir);
+        for d in plan.dir.iter().chain(plan.plot_dir.iter()) {
+            check_dir_writable(d)?;
+        }
+        Ok(plan)
+    }
+
+    /// Check `--out-dir` and `--plot-dir` writable ([`check_dir_writable`]) before any work.
+    pub fn check_writable(&self) -> Result<()> {
+        for d in self.out_dir.iter().chain(self.plot_dir.iter()) {
+            check_dir_writable(d)?;
+        }
+        Ok(())
+    }
+}
+
+/// Create `dir` if needed and write (then remove) a probe file in it, so an output path
+/// under a regular file, on a read-only disk or without permission fails before a run
+/// rather than after it, when its results would be lost.
+pub fn check_dir_writable(dir: &Path) -> Result<()> {
+    let fail = |what: &str, e: std::io::Error| Error::Io {
+        path: dir.to_path_buf(),
+        source: std::io::Error::new(
+            e.kind(),
+            format!("output directory {what} ({e}); checked before the run, nothing was simulated"),
+        ),
+    };
+    if dir.exists() && !dir.is_dir() {
+        return Err(fail(
+            "is not a directory",
+            std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "a file of that name exists",
+            ),
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| fail("cannot be created", e))?;
+    let probe: PathBuf = dir.join(format!(".grainrig-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| fail("is not writable", e))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
 }

@@ -19,11 +19,12 @@ pub fn load(doc: &SceneDoc) -> Result<ParticleRigScene> {
 /// sample-rate-doubling reruns).
 pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
     let s = load(doc)?;
-    let plan = opts.plan(&doc.stem(), s.output_dir.as_deref());
+    let plan = opts.checked_plan(&doc.stem(), s.output_dir.as_deref())?;
     let res = particle::run::run_experiment(&s, &plan)?;
     let report = particle::report::report(&res);
     Ok(Outcome {
         result: SceneResult::ParticleRig(Box::new(res)),
         report,
+        warnings: Vec::new(),
     })
 }

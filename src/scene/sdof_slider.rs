@@ -17,11 +17,12 @@ pub fn load(doc: &SceneDoc) -> Result<SdofScene> {
 /// Load and run an SDOF-slider scene.
 pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
     let s = load(doc)?;
-    let plan = opts.plan(&doc.stem(), s.output_dir.as_deref());
+    let plan = opts.checked_plan(&doc.stem(), s.output_dir.as_deref())?;
     let res = sdof::run::run(&s, &plan, opts.progress)?;
     let report = sdof::report::report(&res);
     Ok(Outcome {
         result: SceneResult::SdofSlider(res),
         report,
+        warnings: Vec::new(),
     })
 }

@@ -33,7 +33,7 @@ pub struct PointResult {
     pub viscous_normal_power_w: f64,
     /// Shear viscous part, W.
     pub viscous_shear_power_w: f64,
-    /// Friction fraction of the dissipation over the window.
+    /// Friction fraction of the dissipation over the window (0 when nothing is dissipated).
     pub friction_fraction: f64,
     /// Ledger dissipation rate over exactly the analyser's window, W.
     pub ledger_window_power_w: f64,

@@ -326,7 +326,8 @@ pub fn run_point(
         viscous_power_w: pvn + pvs,
         viscous_normal_power_w: pvn,
         viscous_shear_power_w: pvs,
-        friction_fraction: pf / total,
+        // An elastic, frictionless bed dissipates nothing: its friction share is 0, not 0/0.
+        friction_fraction: if total != 0.0 { pf / total } else { 0.0 },
         ledger_window_power_w: win_power,
         wall_power_w: wall_power,
         ledger_residual_j: ledger.residual_j(),
