@@ -479,8 +479,8 @@ fn json_walk_run_bundled_scenes() {
     assert!(n >= 20, "only {n} scenes walked");
 }
 
-/// The container scenes (and the lowamp DEM route), shortened to a few cycles: their JSON
-/// has the same keys as a full run.
+/// The container scenes, shortened to about six cycles of their drive (a Table 6.1 scene to
+/// two of its points): their JSON has the keys of a full run.
 #[test]
 fn json_walk_run_container_scenes() {
     for e in std::fs::read_dir(root().join("rigs")).unwrap().flatten() {
@@ -489,14 +489,25 @@ fn json_walk_run_container_scenes() {
             continue;
         }
         let p = format!("rigs/{name}");
-        let short = grainrig::scene::SceneDoc::read(&root().join(&p)).unwrap();
-        let mut args = vec!["run".to_string(), p.clone(), "--json".into()];
-        if short.get("shaking.duration_s").is_some() || short.get("shaking.points").is_none() {
+        let doc = grainrig::scene::SceneDoc::read(&root().join(&p)).unwrap();
+        let f = doc.get_f64("shaking.frequency_hz").unwrap_or(80.0);
+        let d = (6.0 / f).max(0.1);
+        let mut args = vec![
+            "run".to_string(),
+            p.clone(),
+            "--json".into(),
+            "--set".into(),
+            format!("shaking.duration_s={d}"),
+            "--set".into(),
+            format!("shaking.transient_s={}", d / 5.0),
+        ];
+        if doc.get("shaking.points").is_some() {
             args.extend([
                 "--set".into(),
-                "shaking.duration_s=0.1".into(),
-                "--set".into(),
-                "shaking.transient_s=0.02".into(),
+                "shaking.points=[{ frequency_hz = 80.0, displacement_amplitude_m = 1e-5, \
+                 reference_power_w = 1.8e-3, reference_friction_fraction = 0.44 }, \
+                 { frequency_hz = 300.0, displacement_amplitude_m = 1e-7 }]"
+                    .into(),
             ]);
         }
         let a: Vec<&str> = args.iter().map(String::as_str).collect();

@@ -47,7 +47,7 @@ fn large_friction_gives_the_viscous_ellipse_eq_3_29_within_half_a_percent() {
         assert_eq!(e.friction_work_j, 0.0, "the slider must stay stuck");
         // and the loop is the Kelvin–Voigt ellipse: slope k, loss factor η
         assert!((e.stiffness_n_per_m / 1000.0 - 1.0).abs() < 0.005);
-        assert!((e.loss_factor / eta - 1.0).abs() < 0.005);
+        assert!((e.loss_factor.unwrap() / eta - 1.0).abs() < 0.005);
     }
 }
 
@@ -142,7 +142,7 @@ fn energy_map_is_the_same_on_one_and_two_threads() {
                 [
                     c.energy_per_cycle_j,
                     c.stiffness_n_per_m,
-                    c.loss_factor,
+                    c.loss_factor.unwrap_or(f64::NAN),
                     c.friction_work_j,
                     c.viscous_work_j,
                 ]

@@ -16,8 +16,10 @@ pub struct CycleEnergy {
     pub energy_per_cycle_j: f64,
     /// Loop stiffness (straight-line fit), N/m.
     pub stiffness_n_per_m: f64,
-    /// Loop loss factor (eq 3-31).
-    pub loss_factor: f64,
+    /// Loop loss factor (eq 3-31); absent when the loop has no stiffness (a slider without
+    /// friction carries no force: 0/0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub loss_factor: Option<f64>,
     /// Ledger: friction work per cycle, J.
     pub friction_work_j: f64,
     /// Ledger: dashpot work per cycle, J.
@@ -36,7 +38,7 @@ pub fn energy(p: &SliderParams) -> Result<(CycleEnergy, SliderRun)> {
         CycleEnergy {
             energy_per_cycle_j: r.energy_per_cycle_j.mean,
             stiffness_n_per_m: r.stiffness_n_per_m.mean,
-            loss_factor: r.loss_factor.mean,
+            loss_factor: Some(r.loss_factor.mean).filter(|x| x.is_finite()),
             friction_work_j: run.friction_work_per_cycle_j,
             viscous_work_j: run.viscous_work_per_cycle_j,
         },

@@ -33,7 +33,7 @@ pub fn run(scene: &SdofScene, output: &OutputPlan, progress: bool) -> Result<Sdo
             energy_per_cycle_j: e.energy_per_cycle_j,
             energy_per_cycle_j_uncertainty: (e2.energy_per_cycle_j - e.energy_per_cycle_j).abs(),
             loop_stiffness_n_per_m: e.stiffness_n_per_m,
-            loop_loss_factor: e.loss_factor,
+            loop_loss_factor: e.loss_factor.unwrap_or(f64::NAN),
             ledger_friction_work_j: e.friction_work_j,
             ledger_viscous_work_j: e.viscous_work_j,
             viscous_formula_energy_j: p.viscous_energy_j(),
