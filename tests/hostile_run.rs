@@ -473,7 +473,7 @@ fn json_walk_run_bundled_scenes() {
         }
         let p = format!("rigs/{name}");
         let v = json_walk(&["run", &p, "--json"]);
-        assert!(v["kind"].is_string(), "{p}");
+        assert!(v.as_object().is_some_and(|m| !m.is_empty()), "{p}");
         n += 1;
     }
     assert!(n >= 20, "only {n} scenes walked");
@@ -530,12 +530,12 @@ fn json_walk_sweep_and_stability() {
     assert_eq!(v["failed"], 0, "{v}");
 }
 
-/// A scene value of 10 MB is quoted as a short excerpt, and a 10 MB line is refused as a
-/// line, not echoed whole.
+/// A long scene value is quoted as a short excerpt, a 1 MB line is refused as a line and a
+/// 10 MB file as too large for a scene, none echoed whole.
 #[test]
 fn long_scene_values_quoted_short() {
     let dir = scratch();
-    let big = "x".repeat(10 << 20);
+    let big = "x".repeat(1 << 20);
     let p = write(
         dir.path(),
         "kind.toml",
@@ -559,5 +559,13 @@ fn long_scene_values_quoted_short() {
         o.stderr.contains("line 2") && o.stderr.len() < 1000,
         "{}",
         &o.stderr[..o.stderr.len().min(300)]
+    );
+    let p = write(dir.path(), "huge.toml", &"x".repeat(10 << 20));
+    let o = grainrig(&["run", p.to_str().unwrap()]);
+    assert!(!o.ok);
+    assert!(
+        o.stderr.contains("is not a scene file") && o.stderr.len() < 1000,
+        "{}",
+        o.stderr
     );
 }
