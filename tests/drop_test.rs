@@ -250,7 +250,7 @@ fn scene_text(diameter: &str, extra: &str) -> String {
 
 /// The JSON a run prints (`grainrig run --json`): the typed result's keys with units, the
 /// camera's spread as `<quantity>_<unit>_uncertainty`, no null where a number belongs (the
-/// scene gives no `[thesis]` values, so that object alone is null).
+/// scene gives no `[thesis]` values, so that object is omitted).
 #[test]
 fn scene_runs_and_reports_units() {
     let dir = common::scratch();
@@ -273,11 +273,9 @@ fn scene_runs_and_reports_units() {
     ] {
         assert!(j[k].is_number(), "{k}: {j}");
     }
-    assert_eq!(
-        common::scene::null_paths(&j),
-        vec!["thesis".to_string()],
-        "{j}"
-    );
+    // No null anywhere: the absent `[thesis]` is omitted (issue 14), not printed as null.
+    assert!(common::scene::null_paths(&j).is_empty(), "{j}");
+    assert!(j.get("thesis").is_none(), "{j}");
     let r = as_drop(o);
     assert_eq!(r.instantaneous_modulus_pa, 3.56e9);
     assert_eq!(r.temperature_c, 20.0);
