@@ -6,6 +6,7 @@ pub mod material;
 pub mod merge;
 pub mod precision;
 pub mod run;
+pub mod stability;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -28,6 +29,8 @@ enum Command {
     Run(run::Args),
     /// Run a study: a sweep over scene keys or a sensitivity sample (resumable, shardable).
     Sweep(Box<sweep::Args>),
+    /// The stability matrix: small scenes on stiff and extreme cases, printed as a table.
+    Stability(stability::Args),
     /// Join the partial results of a sharded study (`sweep --shard K/N`).
     Merge(merge::Args),
     /// Error against run time: a result's error vs a fine reference over numerical settings.
@@ -46,5 +49,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Merge(a) => merge::run(a),
         Command::Precision(a) => precision::run(*a),
         Command::Bench(a) => bench::run(a),
+        Command::Stability(a) => stability::run(a),
     }
 }
