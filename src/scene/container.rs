@@ -1,14 +1,20 @@
 //! `kind = "container"`: the shaken-container rig ([`crate::rig::container`]).
 
+use super::material::MaterialSpec;
 use super::{Outcome, RunOptions, SceneDoc, SceneResult};
-use crate::error::Result;
+use crate::error::{InputError, Result};
+use crate::rig::container::contact_props::{ContactPropertiesSpec, ResolvedMaterial};
 use crate::rig::container::{self, ContainerScene, PointOptions};
+use std::sync::Arc;
 
 /// Deserialise, check and resolve a container scene: `packing.bed_dir` and `output.dir`
 /// become paths relative to the scene file.
 pub fn load(doc: &SceneDoc) -> Result<ContainerScene> {
     let mut s: ContainerScene = doc.deserialize()?;
     s.validate().map_err(|e| doc.locate(e))?;
+    if let Some(cp) = s.contact_properties.as_mut() {
+        cp.resolved = Some(contact_material(doc, cp)?);
+    }
     s.packing.bed_dir = doc.resolve(&s.packing.bed_dir);
     if let Some(o) = s.output.as_mut() {
         if let Some(d) = o.dir.as_mut() {
@@ -16,6 +22,29 @@ pub fn load(doc: &SceneDoc) -> Result<ContainerScene> {
         }
     }
     Ok(s)
+}
+
+/// Build `[contact_properties.material]` (a [`MaterialSpec`]) and check the reference
+/// frequency.
+fn contact_material(doc: &SceneDoc, cp: &ContactPropertiesSpec) -> Result<ResolvedMaterial> {
+    let section = "contact_properties.material";
+    let f = cp.reference_frequency_hz;
+    if !(f.is_finite() && f > 0.0) {
+        return Err(doc.locate(
+            InputError::key(
+                "contact_properties.reference_frequency_hz",
+                format!("must be a positive frequency, got {f}"),
+            )
+            .into(),
+        ));
+    }
+    let spec: MaterialSpec =
+        toml::Value::Table(cp.material.clone())
+            .try_into()
+            .map_err(|e: toml::de::Error| {
+                doc.locate(InputError::key(section, e.message().to_string()).into())
+            })?;
+    Ok(ResolvedMaterial(Arc::new(spec.build(doc, section)?)))
 }
 
 /// Load and run a container scene (with `--halve-dt`, every point again at Δt/2).

@@ -33,6 +33,8 @@
 //! motion and the virtual instruments), [`run`] (bed, operating points, analysers),
 //! [`result`] (the typed result) and [`report`] (its table).
 
+pub mod bed_stats;
+pub mod contact_props;
 mod drive;
 pub mod report;
 pub mod result;

@@ -86,6 +86,12 @@ pub struct PointResult {
     /// dissipation rate and the walls' input agree, its powers, the transient's share, and a
     /// suggested duration when the run never settles (`None`: fewer than 5 whole cycles).
     pub steady: Option<crate::signal::steady::SteadyState>,
+    /// Bed statistics over the steady part for the phase classification (with
+    /// `output.contact_stats`; [`super::bed_stats`]).
+    pub phase_statistics: Option<super::bed_stats::BedStatistics>,
+    /// The contact properties the point ran with, when the scene takes them from a
+    /// material model (`[contact_properties]`).
+    pub contact_properties: Option<super::contact_props::KvPoint>,
     /// The same point at half the time step (with `--halve-dt`): the time-step error
     /// estimate.
     pub halved_dt: Option<HalvedPoint>,

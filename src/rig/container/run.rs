@@ -94,9 +94,12 @@ pub fn run_point(
     let sw = Stopwatch::start();
     let dir = s.shaking.direction.vector().map_err(Error::Invalid)?;
     let dt_req = o.time_step_s.or(s.time_step_s);
-    let mut world = prep
-        .bed
-        .world(prep.walls.clone(), prep.escape.clone(), dt_req)?;
+    let (bed, kv) = super::contact_props::shaking_bed(
+        s.contact_properties.as_ref(),
+        &prep.bed,
+        p.frequency_hz,
+    )?;
+    let mut world = bed.world(prep.walls.clone(), prep.escape.clone(), dt_req)?;
     let dt = world.dt;
     let amp = p.amplitude_m();
     let motion = Sinusoid {
@@ -158,6 +161,13 @@ pub fn run_point(
         .filter(|_| out_dir.is_some())
         .map(|t| ((t / dt).round() as u64).max(1));
     let mut stats = outputs.contact_stats.then(ContactStats::default);
+    let mut bed_stats = outputs.contact_stats.then(|| {
+        super::bed_stats::BedSampler::new(
+            &prep.bed.positions,
+            -g.try_normalize(0.0).unwrap_or(-V3::z()),
+        )
+    });
+    let first_steady_step = (s.shaking.transient_s / dt).ceil() as u64;
     // Ledger samples for the energy-trace analyser: every `m` steps (rig blocks, or 100).
     let m_block = match &rig {
         Some(r) => ((1.0 / (r.sample_rate_hz * dt)).round() as usize).max(1),
@@ -176,6 +186,9 @@ pub fn run_point(
             st.sample(&world);
         }
         if (step as usize).is_multiple_of(m_block) {
+            if let (Some(b), true) = (bed_stats.as_mut(), step >= first_steady_step) {
+                b.sample(&world);
+            }
             let l = world.ledger;
             e_tot.push(l.dissipated_j());
             e_fric.push(l.friction_j);
@@ -349,6 +362,8 @@ pub fn run_point(
         reference_power_w: p.reference_power_w,
         reference_friction_fraction: p.reference_friction_fraction,
         halved_dt: None,
+        contact_properties: kv,
+        phase_statistics: bed_stats.and_then(|b| b.finish()),
         steady,
         files_written,
         ledger,

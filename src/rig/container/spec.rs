@@ -420,6 +420,10 @@ pub struct ContainerScene {
     /// Reference result (optional).
     #[serde(default)]
     pub reference: Option<Reference>,
+    /// Contact properties from a material model at each drive frequency instead of the
+    /// fixed values above (optional; [`super::contact_props`]).
+    #[serde(default)]
+    pub contact_properties: Option<super::contact_props::ContactPropertiesSpec>,
 }
 
 impl ContainerScene {
@@ -474,6 +478,7 @@ impl ContainerScene {
             rig: Some(RigSpec::default()),
             output: None,
             reference: None,
+            contact_properties: None,
         }
     }
 }
