@@ -1,32 +1,40 @@
-//! Study benchmark: a 20-point sweep run in memory on 1 and 2 threads, side by side: median
-//! wall time of ≥ 3 repeats, min–max, the 2-thread / 1-thread ratio (issue 10's target:
-//! ≤ 0.6) and whether every run gave bit-identical results.
+//! Study benchmark (issue 10's Must-show): a 20-point amplitude sweep of the 200-particle
+//! container scene run in memory on 1 and 2 threads, side by side: median wall time of ≥ 3
+//! repeats, min–max, the 2-thread / 1-thread ratio (target: ≤ 0.6) and whether every run
+//! gave bit-identical results. Prints a table; asserts nothing about time.
 //!
-//! Default: the analytic damper with midpoint quadrature (real, deterministic CPU work per
-//! point, no I/O) — it measures the study machinery's parallel scaling, not the DEM. Any
-//! study runs through the same code, e.g. the 200-particle container once the scene layer
-//! is in:
-//!   GRAINRIG_BENCH_TARGET=rigs/container-vertical-50hz.toml \
-//!   GRAINRIG_BENCH_VARY=shaking.acceleration_amplitude_g=0.5:6:20 GRAINRIG_BENCH_SET= \
-//!   cargo bench --bench study
+//! Default: rigs/studies/scenes/container-vertical.toml (Table 7.1, 200 spheres, 50 Hz) with
+//! `shaking.acceleration_amplitude_g=0.5:6:20` and 0.2 s of shaking per point (0.05 s
+//! transient), the bed read from rigs/beds/. Wall times on a shared machine depend on what
+//! else runs: read the ratio with the machine's load (printed).
+//! The analytic damper (no DEM, the study machinery's scaling alone):
+//!   GRAINRIG_BENCH_TARGET=analytic:damper \
+//!   GRAINRIG_BENCH_VARY=acceleration_amplitude_g=0.5:6:20 \
+//!   GRAINRIG_BENCH_SET=quadrature_steps=4000000,friction_force_n=0.02 cargo bench --bench study
 //! (`grainrig sweep TARGET --vary … --bench` prints the same table.)
 //! Environment: GRAINRIG_BENCH_TARGET, GRAINRIG_BENCH_VARY (one axis),
 //! GRAINRIG_BENCH_SET (comma-separated key=value; empty for none), GRAINRIG_BENCH_REPEATS.
 
 use grainrig::study::design::{Axis, Combine};
 use grainrig::study::spec::parse_set;
-use grainrig::study::{bench, build_experiment, Study};
+use grainrig::study::{bench, build_experiment, Experiment, SceneExperiment, Study, Target};
 
 fn env(name: &str, default: &str) -> String {
     std::env::var(name).unwrap_or_else(|_| default.to_string())
 }
 
 fn main() {
-    let target = env("GRAINRIG_BENCH_TARGET", "analytic:damper");
-    let vary = env("GRAINRIG_BENCH_VARY", "acceleration_amplitude_g=0.5:6:20");
+    let target = env(
+        "GRAINRIG_BENCH_TARGET",
+        "rigs/studies/scenes/container-vertical.toml",
+    );
+    let vary = env(
+        "GRAINRIG_BENCH_VARY",
+        "shaking.acceleration_amplitude_g=0.5:6:20",
+    );
     let set = env(
         "GRAINRIG_BENCH_SET",
-        "quadrature_steps=4000000,friction_force_n=0.02",
+        "shaking.duration_s=0.2,shaking.transient_s=0.05",
     );
     let repeats: usize = env("GRAINRIG_BENCH_REPEATS", "3")
         .parse()
@@ -39,7 +47,16 @@ fn main() {
         .collect();
     let axis = Axis::parse(&vary, false).expect("GRAINRIG_BENCH_VARY");
     let study = Study::from_args(&target, vec![axis], Combine::Grid, fixed).expect("study");
-    let exp = build_experiment(&study.target, &study.fixed).expect("experiment");
+    let exp: Box<dyn Experiment> = match &study.target {
+        Target::Scene(p) => Box::new(
+            SceneExperiment::new(
+                grainrig::scene::study::SceneRun::read(p).expect("scene"),
+                &study.fixed,
+            )
+            .expect("experiment"),
+        ),
+        t => build_experiment(t, &study.fixed).expect("experiment"),
+    };
     println!(
         "study benchmark: {} --vary {vary} (set: {set})",
         study.target.display()
@@ -48,11 +65,15 @@ fn main() {
     print!("{}", t.to_text());
     if let Some(two) = t.rows.get(1) {
         println!(
-            "2 threads / 1 thread = {:.3} (target ≤ 0.6); machine has {} CPUs",
+            "2 threads / 1 thread = {:.3} (target ≤ 0.6); machine has {} CPUs; load average \
+             at the end: {}",
             two.ratio_to_first,
             std::thread::available_parallelism()
                 .map(|n| n.get())
-                .unwrap_or(1)
+                .unwrap_or(1),
+            std::fs::read_to_string("/proc/loadavg")
+                .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+                .unwrap_or_else(|_| "unknown".into())
         );
     }
 }

@@ -67,6 +67,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         records: m.records,
         phases: out.phases,
         sensitivity: out.sensitivity,
+        thesis: out.thesis,
     };
     super::sweep::emit(&m.study, &r, None, a.json);
     Ok(())

@@ -174,6 +174,9 @@ pub fn emit(study: &Study, r: &StudyRun, shard: Option<Shard>, as_json: bool) {
         if !r.sensitivity.is_empty() {
             v["sensitivity"] = sensitivity_json(&r.sensitivity);
         }
+        if !r.thesis.is_empty() {
+            v["thesis"] = serde_json::to_value(&r.thesis).unwrap_or(Value::Null);
+        }
         let phases: Vec<Value> = r
             .phases
             .iter()
@@ -226,6 +229,9 @@ fn summary_text(study: &Study, r: &StudyRun, shard: Option<Shard>) -> String {
         s.push_str(&results_table(study, r));
         for sr in &r.sensitivity {
             s.push_str(&sensitivity_table(sr));
+        }
+        if !r.thesis.is_empty() {
+            s.push_str(&thesis_table(&r.thesis));
         }
     }
     s.push_str("files written:\n");
@@ -344,6 +350,31 @@ fn sensitivity_table(r: &SensitivityResult) -> String {
         fmt2(r.r_squared),
         fmt2(r.r_squared_uncertainty)
     ));
+    s
+}
+
+fn thesis_table(rows: &[grainrig::study::thesis::ThesisRow]) -> String {
+    let mut s = String::from("  the thesis beside ours:\n");
+    s.push_str(&format!(
+        "    {:<12} {:<70} {:>12} {:>12}\n",
+        "figure", "claim (metric of field)", "thesis", "ours"
+    ));
+    for r in rows {
+        let m = serde_json::to_value(r.check.metric)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default();
+        s.push_str(&format!(
+            "    {:<12} {:<70} {:>12} {:>12}\n",
+            r.check.figure,
+            format!("{} ({m} of {})", r.check.claim, r.check.field),
+            r.check
+                .thesis_value
+                .map(fmt_num)
+                .unwrap_or_else(|| "(text)".into()),
+            fmt_num(r.ours)
+        ));
+    }
     s
 }
 

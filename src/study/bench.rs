@@ -1,5 +1,5 @@
 //! Thread-scaling benchmark of a study: the whole point set, in memory (nothing stored, no
-//! resume), on each thread count in turn, repeated; wall-time median, min and max, the ratio
+//! resume), on each thread count in turn, repeated (alternating the thread counts); wall-time median, min and max, the ratio
 //! to the first thread count, and whether every run gave bit-identical results.
 
 use crate::error::{Error, Result};
@@ -60,14 +60,20 @@ pub fn compare_threads(
     let points = study.design.points()?;
     let mut reference: Option<Vec<Vec<(String, u64)>>> = None;
     let mut identical = true;
-    let mut rows = Vec::new();
-    for &t in threads {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(t.max(1))
-            .build()
-            .map_err(|e| Error::Invalid(format!("cannot start {t} threads: {e}")))?;
-        let mut times = Vec::new();
-        for _ in 0..repeats.max(1) {
+    let pools = threads
+        .iter()
+        .map(|&t| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t.max(1))
+                .build()
+                .map_err(|e| Error::Invalid(format!("cannot start {t} threads: {e}")))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    // Alternate the thread counts repeat by repeat (1, 2, 1, 2, …), so a change in the
+    // machine's load during the benchmark falls on both alike.
+    let mut times: Vec<Vec<f64>> = vec![Vec::new(); threads.len()];
+    for _ in 0..repeats.max(1) {
+        for (ti, pool) in pools.iter().enumerate() {
             let t0 = Instant::now();
             let res: Vec<_> = pool.install(|| {
                 points
@@ -76,7 +82,7 @@ pub fn compare_threads(
                     .map(|(i, p)| run_one(exp, &keys, i, p))
                     .collect::<Result<Vec<_>>>()
             })?;
-            times.push(t0.elapsed().as_secs_f64());
+            times[ti].push(t0.elapsed().as_secs_f64());
             let bits: Vec<Vec<(String, u64)>> = res
                 .iter()
                 .map(|r| {
@@ -91,6 +97,9 @@ pub fn compare_threads(
                 Some(r) => identical &= *r == bits,
             }
         }
+    }
+    let mut rows = Vec::new();
+    for (&t, times) in threads.iter().zip(times) {
         let mut sorted = times.clone();
         let med = median(&mut sorted);
         rows.push(BenchRow {

@@ -65,6 +65,71 @@ fn ext(svg: bool) -> &'static str {
     }
 }
 
+/// The phase map as cells over a full two-key grid, in the viridis colour map
+/// ([`plot::heat_map_labelled`]): 0 solid (a), 1 transition (b), 2 convection (c), 3 gas
+/// (d); log axes drawn in log10. None when the grid is not a full two-key grid.
+fn phase_cells(
+    dir: &Path,
+    study: &Study,
+    axes: &[crate::study::design::Axis],
+    combine: Combine,
+    records: &[PointRecord],
+    phases: &[Option<Phase>],
+    svg: bool,
+) -> Result<Option<PathBuf>> {
+    if axes.len() != 2 || combine != Combine::Grid {
+        return Ok(None);
+    }
+    let (a, b) = (&axes[0], &axes[1]);
+    if a.values.len() < 2 || b.values.len() < 2 || records.len() != a.values.len() * b.values.len()
+    {
+        return Ok(None);
+    }
+    let tr = |v: f64, log: bool| if log { v.log10() } else { v };
+    let mut xs: Vec<f64> = a.values.iter().map(|&v| tr(v, a.log)).collect();
+    let mut ys: Vec<f64> = b.values.iter().map(|&v| tr(v, b.log)).collect();
+    let mut z = vec![vec![f64::NAN; ys.len()]; xs.len()];
+    for (r, p) in records.iter().zip(phases) {
+        let (i, j) = (r.index / b.values.len(), r.index % b.values.len());
+        if let Some(p) = p {
+            z[i][j] = Phase::ALL.iter().position(|q| q == p).unwrap_or(0) as f64;
+        }
+    }
+    // The map needs increasing axes: reverse a decreasing one.
+    if xs.first() > xs.last() {
+        xs.reverse();
+        z.reverse();
+    }
+    if ys.first() > ys.last() {
+        ys.reverse();
+        z.iter_mut().for_each(|row| row.reverse());
+    }
+    let lab = |k: &str, log: bool| {
+        if log {
+            format!("log10 {k}")
+        } else {
+            k.to_string()
+        }
+    };
+    let path = dir.join(format!("{}-phase-map-cells.{}", study.stem, ext(svg)));
+    let chart = Chart {
+        title: format!("{}: phase per point (zones a–d, Figure 6.14)", study.stem),
+        x_label: lab(&a.key, a.log),
+        y_label: lab(&b.key, b.log),
+        log_x: false,
+        log_y: false,
+    };
+    plot::heat_map_labelled(
+        &path,
+        &chart,
+        "phase: 0 solid (a), 1 transition (b), 2 convection (c), 3 gas (d)",
+        &xs,
+        &ys,
+        &z,
+    )?;
+    Ok(Some(path))
+}
+
 /// Draw every figure of a finished study into `dir`; returns the files written.
 pub fn draw(
     dir: &Path,
@@ -213,6 +278,9 @@ pub fn draw(
                 };
                 plot::xy(&path, &chart, &series)?;
                 files.push(path);
+                if let Some(p) = phase_cells(dir, study, axes, *combine, records, phases, svg)? {
+                    files.push(p);
+                }
             }
         }
         Design::Sensitivity(s) => {

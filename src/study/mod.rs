@@ -21,6 +21,9 @@
 //! - **Sensitivity** ([`sensitivity`]): Saltelli sampling, standardised regression
 //!   coefficients with R², first-order (Saltelli 2010) and total (Jansen 1999) Sobol indices
 //!   with bootstrap confidence intervals, checked against SALib.
+//! - **The thesis beside ours** ([`thesis`]): a study file's `[[thesis]]` entries (the
+//!   thesis's number or claim for a figure, and the same quantity from our points), written
+//!   as `<stem>-thesis.csv` and printed with the table.
 //! - **Phases** ([`phase`]): solid / transition / convection / gas from bed statistics, after
 //!   thesis section 6.3.1 (Figure 6.14 zones a–d), and a phase map.
 //!
@@ -44,6 +47,7 @@ pub mod sensitivity;
 pub mod spec;
 pub mod store;
 pub mod table;
+pub mod thesis;
 
 pub use design::{Axis, Combine, Design, Shard};
 pub use experiment::{Experiment, Target};

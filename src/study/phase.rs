@@ -104,15 +104,37 @@ pub const STATISTIC_FIELDS: [&str; 4] = [
 ];
 
 impl BedStatistics {
-    /// Pick the statistics out of a point's named results, if all four are there.
+    /// Pick the statistics out of a point's named results, if all four are there under one
+    /// prefix: top level (`sliding_contact_fraction`, …) or one dotted section
+    /// (`phase_statistics.sliding_contact_fraction`, … as the container rig reports them);
+    /// the first prefix, in field order, that has all four.
     pub fn from_fields(fields: &[(String, f64)]) -> Option<BedStatistics> {
-        let get = |n: &str| fields.iter().find(|(k, _)| k == n).map(|(_, v)| *v);
-        Some(BedStatistics {
-            sliding_contact_fraction: get(STATISTIC_FIELDS[0])?,
-            coordination_number: get(STATISTIC_FIELDS[1])?,
-            time_out_of_contact_fraction: get(STATISTIC_FIELDS[2])?,
-            bed_expansion_fraction: get(STATISTIC_FIELDS[3])?,
-        })
+        let prefixes = fields.iter().filter_map(|(k, _)| {
+            k.strip_suffix(STATISTIC_FIELDS[0])
+                .filter(|p| p.is_empty() || p.ends_with('.'))
+        });
+        for prefix in prefixes {
+            let get = |n: &str| {
+                fields
+                    .iter()
+                    .find(|(k, _)| k.strip_prefix(prefix) == Some(n))
+                    .map(|(_, v)| *v)
+            };
+            if let (Some(a), Some(b), Some(c), Some(d)) = (
+                get(STATISTIC_FIELDS[0]),
+                get(STATISTIC_FIELDS[1]),
+                get(STATISTIC_FIELDS[2]),
+                get(STATISTIC_FIELDS[3]),
+            ) {
+                return Some(BedStatistics {
+                    sliding_contact_fraction: a,
+                    coordination_number: b,
+                    time_out_of_contact_fraction: c,
+                    bed_expansion_fraction: d,
+                });
+            }
+        }
+        None
     }
 }
 
@@ -304,6 +326,37 @@ mod tests {
             classify(&st(0.0, 5.0, 0.4999, 0.0), &t).unwrap(),
             Phase::Convection
         );
+    }
+
+    #[test]
+    fn statistics_are_found_under_one_prefix() {
+        let f = |v: &[(&str, f64)]| -> Vec<(String, f64)> {
+            v.iter().map(|(k, x)| (k.to_string(), *x)).collect()
+        };
+        // A stray top-level coordination number (whole-run counter) does not mix with the
+        // four under `phase_statistics.`.
+        let r = f(&[
+            ("coordination_number", 9.0),
+            ("phase_statistics.sliding_contact_fraction", 0.1),
+            ("phase_statistics.coordination_number", 4.0),
+            ("phase_statistics.time_out_of_contact_fraction", 0.02),
+            ("phase_statistics.bed_expansion_fraction", 0.03),
+        ]);
+        assert_eq!(
+            BedStatistics::from_fields(&r),
+            Some(st(0.1, 4.0, 0.02, 0.03))
+        );
+        let top = f(&[
+            ("sliding_contact_fraction", 0.1),
+            ("coordination_number", 4.0),
+            ("time_out_of_contact_fraction", 0.02),
+            ("bed_expansion_fraction", 0.03),
+        ]);
+        assert_eq!(
+            BedStatistics::from_fields(&top),
+            Some(st(0.1, 4.0, 0.02, 0.03))
+        );
+        assert_eq!(BedStatistics::from_fields(&r[..4]), None);
     }
 
     #[test]

@@ -13,6 +13,7 @@ use crate::study::phase::{classify, BedStatistics, Phase};
 use crate::study::sensitivity::{analyse, SensitivityResult};
 use crate::study::spec::Study;
 use crate::study::store::{self, PointRecord, PointStore};
+use crate::study::thesis::ThesisRow;
 use crate::study::{figures, table};
 use rayon::prelude::*;
 use std::io::IsTerminal;
@@ -65,6 +66,8 @@ pub struct StudyRun {
     pub phases: Vec<Option<Phase>>,
     /// Sensitivity analysis of each shown output (sensitivity designs, complete only).
     pub sensitivity: Vec<SensitivityResult>,
+    /// The thesis's findings beside ours (complete, unsharded runs only).
+    pub thesis: Vec<ThesisRow>,
 }
 
 fn pool(threads: Option<usize>) -> Result<Option<rayon::ThreadPool>> {
@@ -212,6 +215,7 @@ pub fn run_study(
         phases: Vec::new(),
         records,
         sensitivity: Vec::new(),
+        thesis: Vec::new(),
     };
     if complete {
         match ctl.shard {
@@ -227,6 +231,7 @@ pub fn run_study(
                 run.files.extend(out.files);
                 run.phases = out.phases;
                 run.sensitivity = out.sensitivity;
+                run.thesis = out.thesis;
             }
         }
     }
@@ -256,6 +261,8 @@ pub struct Outputs {
     pub phases: Vec<Option<Phase>>,
     /// Sensitivity analysis per shown output.
     pub sensitivity: Vec<SensitivityResult>,
+    /// The thesis's findings beside ours.
+    pub thesis: Vec<ThesisRow>,
 }
 
 /// Write the outputs of a complete study (all points, index order): the results CSV and
@@ -325,6 +332,12 @@ pub fn write_outputs(
         table::write_sensitivity_csv(&p, &sensitivity)?;
         files.push(p);
     }
+    let thesis = crate::study::thesis::evaluate_all(&study.thesis, &study.keys(), records)?;
+    if !thesis.is_empty() {
+        let p = out_dir.join(format!("{stem}-thesis.csv"));
+        crate::io::write_atomic(&p, crate::study::thesis::to_csv(&thesis).as_bytes())?;
+        files.push(p);
+    }
     if ctl.plots {
         let shown = figures::shown_fields(study, &fields);
         if let Some(f) = shown.iter().find(|f| !fields.contains(f)) {
@@ -341,5 +354,6 @@ pub fn write_outputs(
         files,
         phases,
         sensitivity,
+        thesis,
     })
 }

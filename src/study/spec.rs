@@ -42,6 +42,7 @@ use crate::study::design::{Axis, Combine, Design};
 use crate::study::experiment::Target;
 use crate::study::phase::PhaseThresholds;
 use crate::study::sensitivity::{Distribution, Input, Sampling, SensitivityDesign};
+use crate::study::thesis::ThesisCheck;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -62,6 +63,9 @@ pub struct Study {
     pub outputs: Vec<String>,
     /// Phase thresholds for points that report bed statistics.
     pub phase: PhaseThresholds,
+    /// The thesis's findings to set beside ours ([`crate::study::thesis`]).
+    #[serde(default)]
+    pub thesis: Vec<ThesisCheck>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -78,6 +82,8 @@ struct StudyFile {
     vary: Vec<VaryEntry>,
     sensitivity: Option<SensitivityEntry>,
     phase: Option<PhaseThresholds>,
+    #[serde(default)]
+    thesis: Vec<ThesisCheck>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -291,6 +297,7 @@ impl Study {
             design,
             outputs: f.outputs,
             phase: f.phase.unwrap_or_default(),
+            thesis: f.thesis,
         };
         study.validate().map_err(|e| match e {
             Error::Invalid(m) => Error::Input(InputError::new(path, m)),
@@ -317,6 +324,7 @@ impl Study {
             design: Design::Grid { axes, combine },
             outputs: Vec::new(),
             phase: PhaseThresholds::default(),
+            thesis: Vec::new(),
         };
         study.validate()?;
         Ok(study)
