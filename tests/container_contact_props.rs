@@ -10,8 +10,8 @@ fn scene(extra: &str) -> SceneDoc {
     let base = std::fs::read_to_string(dir.join("container-vertical.toml")).unwrap();
     let text = format!("{base}{extra}");
     let mut d = SceneDoc::from_text(&dir.join("test-scene.toml"), &text).unwrap();
-    d.set("shaking.duration_s", "0.05").unwrap();
-    d.set("shaking.transient_s", "0.01").unwrap();
+    d.set("shaking.duration_s", "0.1").unwrap();
+    d.set("shaking.transient_s", "0.02").unwrap();
     d
 }
 
@@ -27,11 +27,16 @@ fn point(d: &SceneDoc) -> grainrig::rig::container::PointResult {
 
 /// A frequency-independent material (E' constant, η = 0.4) with the eq 6-25 dashpot must
 /// give back Table 7.1's stiffnesses and ζ_n = η/2 = 0.2 (eq 6-27), ζ_s = 0.2·√(4613/6500)
-/// (eq 6-28) — hand-evaluated — and a power within 2 % of the fixed-property run (the only
-/// change is ζ_s 0.1685 for 0.168).
+/// (eq 6-28) — hand-evaluated — and the power of a fixed-property run given those ratios
+/// (to the last bits of ζ, which the DEM may amplify: within 2 %).
 #[test]
 fn a_constant_material_at_contact_resonance_gives_back_table_7_1() {
-    let fixed = point(&scene(""));
+    let mut f = scene("");
+    for k in ["particle_particle", "particle_wall"] {
+        f.set(&format!("{k}.shear_damping_ratio"), "0.16848647514768747")
+            .unwrap();
+    }
+    let fixed = point(&f);
     assert!(fixed.contact_properties.is_none());
     let var = point(&scene(
         "\n[contact_properties]\nreference_frequency_hz = 44.0\ndamping = \"contact_resonance\"\n\

@@ -21,6 +21,9 @@
 //! The formulas themselves are [`crate::contact::damping`]'s; this file only composes them
 //! per operating point. The settled bed is packed with the scene's given (fixed) properties
 //! and shaken with the converted ones, so fixed and variable runs start from the same bed.
+//! Likewise `[packing.contacts]` packs with stated properties and shakes with the scene's,
+//! so a study varying μ, ζ or k shakes every point from one bed instead of packing one
+//! bed per point.
 //!
 //! Scene (`kind = "container"`):
 //! ```toml
@@ -218,18 +221,40 @@ pub fn at_frequency(
     ))
 }
 
-/// The bed a point is shaken from: the settled bed itself with fixed properties, or a copy
-/// carrying the Kelvin–Voigt equivalent at `frequency_hz` (the rig's one hook).
-pub fn shaking_bed<'a>(
-    spec: Option<&ContactPropertiesSpec>,
-    bed: &'a crate::dem::packing::Bed,
-    frequency_hz: f64,
-) -> Result<(
+/// `[packing.contacts]`: the contact properties a bed is packed with when they differ from
+/// those it is shaken with (both pair types, as `[particle_particle]` and `[particle_wall]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PackingContacts {
+    /// Particle–particle contacts while packing.
+    pub particle_particle: PairParams,
+    /// Particle–wall contacts while packing.
+    pub particle_wall: PairParams,
+}
+
+/// A bed, borrowed or changed, and the Kelvin–Voigt properties it carries.
+pub type ShakingBed<'a> = (
     std::borrow::Cow<'a, crate::dem::packing::Bed>,
     Option<KvPoint>,
-)> {
-    let Some(spec) = spec else {
-        return Ok((std::borrow::Cow::Borrowed(bed), None));
+);
+
+/// The bed a point of scene `s` is shaken from (the rig's one hook): the settled bed itself;
+/// a copy carrying the scene's own contacts when it was packed with `[packing.contacts]`;
+/// and, with `[contact_properties]`, a copy carrying their Kelvin–Voigt equivalent at
+/// `frequency_hz`.
+pub fn shaking_bed<'a>(
+    s: &super::spec::ContainerScene,
+    bed: &'a crate::dem::packing::Bed,
+    frequency_hz: f64,
+) -> Result<ShakingBed<'a>> {
+    let mut bed = std::borrow::Cow::Borrowed(bed);
+    if s.packing.contacts.is_some() {
+        let b = bed.to_mut();
+        b.spec.pp = s.particle_particle;
+        b.spec.pw = s.particle_wall;
+    }
+    let Some(spec) = s.contact_properties.as_ref() else {
+        return Ok((bed, None));
     };
     let mat = spec.resolved.as_ref().ok_or_else(|| {
         Error::Invalid(
@@ -246,10 +271,10 @@ pub fn shaking_bed<'a>(
         bed.spec.mass_kg,
         frequency_hz,
     )?;
-    let mut b = bed.clone();
+    let b = bed.to_mut();
     b.spec.pp = pp;
     b.spec.pw = pw;
-    Ok((std::borrow::Cow::Owned(b), Some(kv)))
+    Ok((bed, Some(kv)))
 }
 
 #[cfg(test)]

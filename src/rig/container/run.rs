@@ -94,11 +94,7 @@ pub fn run_point(
     let sw = Stopwatch::start();
     let dir = s.shaking.direction.vector().map_err(Error::Invalid)?;
     let dt_req = o.time_step_s.or(s.time_step_s);
-    let (bed, kv) = super::contact_props::shaking_bed(
-        s.contact_properties.as_ref(),
-        &prep.bed,
-        p.frequency_hz,
-    )?;
+    let (bed, kv) = super::contact_props::shaking_bed(s, &prep.bed, p.frequency_hz)?;
     let mut world = bed.world(prep.walls.clone(), prep.escape.clone(), dt_req)?;
     let dt = world.dt;
     let amp = p.amplitude_m();

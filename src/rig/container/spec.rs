@@ -145,6 +145,10 @@ pub struct PackingOptions {
     /// Checkpoint directory, relative to the scene file (default `beds`).
     #[serde(default = "d_bed_dir")]
     pub bed_dir: PathBuf,
+    /// Pack with these contact properties instead of the scene's (a study that varies the
+    /// contacts then shakes every point from one settled bed; [`super::contact_props`]).
+    #[serde(default)]
+    pub contacts: Option<super::contact_props::PackingContacts>,
 }
 
 impl Default for PackingOptions {
@@ -159,6 +163,7 @@ impl Default for PackingOptions {
             unbalanced_ratio: d_ratio(),
             max_steps: d_max_steps(),
             bed_dir: d_bed_dir(),
+            contacts: None,
         }
     }
 }
@@ -594,8 +599,10 @@ pub fn packing_spec(s: &ContainerScene) -> PackingSpec {
         radius_m: 0.5 * s.particles.diameter_m,
         mass_kg: s.particles.mass_kg,
         inner_size_m: s.box_.inner_size_m,
-        pp: s.particle_particle,
-        pw: s.particle_wall,
+        pp: p
+            .contacts
+            .map_or(s.particle_particle, |c| c.particle_particle),
+        pw: p.contacts.map_or(s.particle_wall, |c| c.particle_wall),
         options: s.contact_model,
         gravity_m_s2: s.gravity_m_s2,
         seed: p.seed,
