@@ -1,4 +1,4 @@
-//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--repeats 5] [--duration S] [--lattice] [--set KEY=VALUE …]`
+//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--repeats 5] [--duration S] [--set KEY=VALUE …]`
 //!
 //! The DEM speed table: each container scene's first operating point, shaken from its
 //! settled bed through the rig exactly as `grainrig run` shakes it, `--repeats` times on
@@ -28,11 +28,6 @@ pub struct Args {
     /// Override the shaking duration, s (the scene's own by default).
     #[arg(long)]
     pub duration: Option<f64>,
-    /// Fill large beds on a lattice and settle them (`grainrig::dem::lattice`) instead of
-    /// the random packing of section 6.3; cached apart, in `<bed_dir>/lattice/`.
-    /// Experimental: the settling from a lattice is still slow (`lattice_bed`'s docs).
-    #[arg(long)]
-    pub lattice: bool,
     /// Override a scene key before running (as `grainrig run --set`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -78,18 +73,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         if let Some(d) = a.duration {
             doc.set_f64("shaking.duration_s", d)?;
         }
-        let mut s = grainrig::scene::container::load(&doc)?;
+        let s = grainrig::scene::container::load(&doc)?;
         let t0 = std::time::Instant::now();
-        if a.lattice {
-            s.packing.bed_dir = s.packing.bed_dir.join("lattice");
-            let spec = container::spec::packing_spec(&s);
-            let path = packing::bed_path(&s.packing.bed_dir, &spec);
-            if !path.exists() {
-                let bed = grainrig::dem::lattice::lattice_bed(&spec)?;
-                std::fs::create_dir_all(&s.packing.bed_dir)?;
-                packing::save(&bed, &path)?;
-            }
-        }
         let prep = container::prepare(&s)?;
         eprintln!(
             "{}: bed {} ({}, {:.2} s)",

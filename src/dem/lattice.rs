@@ -12,11 +12,7 @@
 //! The particles are numbered along a Morton curve ([`super::forces::morton_order`]) so that
 //! neighbours are close in memory and each force domain of a large bed is a compact region.
 
-use super::engine::{Pair, Prescribed, Setup, World, WorldSpec};
 use super::forces::morton_order;
-use super::motion::AtRest;
-use super::packing::{box_walls, escape_planes, Bed, PackingSpec};
-use crate::error::{Error, Result};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 
@@ -69,96 +65,4 @@ pub fn lattice_positions(
     }
     let order = morton_order(&out, 2.0 * radius_m);
     Some(order.into_iter().map(|k| out[k]).collect())
-}
-
-/// Fill and settle a bed of `spec.count` spheres: [`lattice_positions`] (gap 2 % of the
-/// diameter, `spec.seed`), then the settling of section 6.3 as [`super::packing::pack`] does
-/// it (PFC local damping `spec.local_damping`, step `spec.time_step_s`, until the mean
-/// unbalanced force is below `spec.unbalanced_ratio` of the mean contact force, checked every
-/// 50 steps), without the growth phase: the spheres start at full size and apart. The
-/// result is a [`Bed`] for `spec`, which [`super::packing::load_or_pack`] reuses once saved
-/// at [`super::packing::bed_path`]. Uses the world's threads for large beds.
-///
-/// Not yet fit for use: a 2 000-sphere lattice bed had not met the default criterion
-/// (1e-4) after more than a minute of CPU time, longer than the random packing of
-/// section 6.3 takes for that count (66 s wall on a loaded machine); the settling from a
-/// lattice needs its own criterion or a shaking phase to break the columns.
-pub fn lattice_bed(spec: &PackingSpec) -> Result<Bed> {
-    let inner = spec.inner_size_m;
-    let positions = lattice_positions(spec.count, spec.radius_m, inner, 0.02, spec.seed)
-        .ok_or_else(|| {
-            Error::Invalid(format!(
-                "no sphere of radius {} m fits across the box floor {} × {} m",
-                spec.radius_m, inner[0], inner[1]
-            ))
-        })?;
-    let n = positions.len();
-    let top = positions.iter().map(|p| p.z).fold(0.0, f64::max) + spec.radius_m;
-    let walls = box_walls(inner, None);
-    let escape = escape_planes(&walls, Some(top.max(inner[2]) * 10.0 + 1.0));
-    let mut world = World::build(Setup {
-        phase: "packing",
-        ..WorldSpec {
-            positions,
-            radii: vec![spec.radius_m; n],
-            masses: vec![spec.mass_kg; n],
-            walls,
-            escape,
-            pp: spec.pp,
-            pw: spec.pw,
-            options: spec.options,
-            gravity: V3::from(spec.gravity_m_s2),
-            time_step_s: Some(spec.time_step_s),
-        }
-        .into_setup()
-    })?;
-    world.skin = 0.1 * spec.radius_m;
-    world.local_damping = spec.local_damping;
-    let rest = AtRest;
-    let mut driver = Prescribed(&rest);
-    let mut steps = 0u64;
-    loop {
-        world.step(&mut driver)?;
-        steps += 1;
-        let ratio = world.stats.unbalanced_ratio(n);
-        if steps.is_multiple_of(50) && ratio < spec.unbalanced_ratio {
-            break;
-        }
-        if steps >= spec.max_steps {
-            return Err(Error::Simulation {
-                time_s: world.time,
-                particle: None,
-                message: format!(
-                    "lattice bed did not settle in {steps} steps: unbalanced/contact force ratio \
-                     {ratio:.3e} > {:.3e}",
-                    spec.unbalanced_ratio
-                ),
-            });
-        }
-    }
-    let st = world.stats;
-    let bed_top_m = (0..n)
-        .map(|i| world.pos[i].z + world.radius[i])
-        .fold(f64::NEG_INFINITY, f64::max);
-    Ok(Bed {
-        spec: spec.clone(),
-        positions: world.pos.clone(),
-        velocities: world.vel.clone(),
-        omegas: world.omega.clone(),
-        pairs: world
-            .pairs
-            .as_ref()
-            .map(|p| p.iter().filter(|p| p.touching).map(Pair::history).collect())
-            .unwrap_or_default(),
-        wall_fs: world
-            .wall_contacts
-            .iter()
-            .map(|c| c.tangential.fs)
-            .collect(),
-        unbalanced_ratio: st.unbalanced_ratio(n),
-        mean_unbalanced_force_n: st.unbalanced_force_sum_n / n.max(1) as f64,
-        mean_contact_force_n: st.mean_contact_force_n(),
-        steps,
-        bed_top_m,
-    })
 }

@@ -154,6 +154,10 @@ pub struct PackingOptions {
     /// [`crate::dem::packing`]).
     #[serde(default)]
     pub compaction: Compaction,
+    /// Pack with these contact properties instead of the scene's (a study that varies the
+    /// contacts then shakes every point from one settled bed; [`super::contact_props`]).
+    #[serde(default)]
+    pub contacts: Option<super::contact_props::PackingContacts>,
 }
 
 impl Default for PackingOptions {
@@ -170,6 +174,7 @@ impl Default for PackingOptions {
             bed_dir: d_bed_dir(),
             cache_dir: None,
             compaction: Compaction::default(),
+            contacts: None,
         }
     }
 }
@@ -431,6 +436,10 @@ pub struct ContainerScene {
     /// Reference result (optional).
     #[serde(default)]
     pub reference: Option<Reference>,
+    /// Contact properties from a material model at each drive frequency instead of the
+    /// fixed values above (optional; [`super::contact_props`]).
+    #[serde(default)]
+    pub contact_properties: Option<super::contact_props::ContactPropertiesSpec>,
 }
 
 impl ContainerScene {
@@ -489,6 +498,7 @@ impl ContainerScene {
             rig: Some(RigSpec::default()),
             output: None,
             reference: None,
+            contact_properties: None,
         }
     }
 }
@@ -630,8 +640,10 @@ pub fn packing_spec(s: &ContainerScene) -> PackingSpec {
         radius_m: 0.5 * s.particles.diameter_m,
         mass_kg: s.particles.mass_kg,
         inner_size_m: s.box_.inner_size_m,
-        pp: s.particle_particle,
-        pw: s.particle_wall,
+        pp: p
+            .contacts
+            .map_or(s.particle_particle, |c| c.particle_particle),
+        pw: p.contacts.map_or(s.particle_wall, |c| c.particle_wall),
         options: s.contact_model,
         gravity_m_s2: s.gravity_m_s2,
         seed: p.seed,
