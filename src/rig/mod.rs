@@ -5,6 +5,7 @@
 //! their own results except through the [`crate::signal`] analysers; each returns a typed,
 //! serialisable result and builds its report from it. Rigs know nothing of scene files:
 //! the scene layer ([`crate::scene`]) reads those and hands the rigs their typed specs.
+//! [`vtk`] writes a DEM bed's snapshots as a VTK XML time series (ParaView, meshio).
 
 pub mod camera;
 pub mod container;
@@ -12,3 +13,4 @@ pub mod drop;
 pub mod particle;
 pub mod sdof;
 pub mod sensors;
+pub mod vtk;

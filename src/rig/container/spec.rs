@@ -359,6 +359,11 @@ pub struct OutputSpec {
     /// Snapshots also as VTK.
     #[serde(default)]
     pub vtk: bool,
+    /// Snapshots also as a VTK XML time series for ParaView and meshio: per snapshot a
+    /// particles `.vtu` and a box `.vtu`, indexed with their times by one `.pvd`
+    /// ([`crate::rig::vtk`]). Needs `snapshots_every_s`.
+    #[serde(default)]
+    pub vtk_series: bool,
     /// Report contact statistics (coordination number, sliding fraction).
     #[serde(default)]
     pub contact_stats: bool,
@@ -491,6 +496,14 @@ impl ContainerScene {
             ));
         }
         let pos = |v: f64| v > 0.0 && v.is_finite();
+        if let Some(o) = &s.output {
+            if o.vtk_series && o.snapshots_every_s.is_none() {
+                return Err(bad(
+                    "output.vtk_series",
+                    "needs output.snapshots_every_s (the interval between snapshots, s)".into(),
+                ));
+            }
+        }
         if !s.box_.inner_size_m.iter().all(|v| pos(*v)) {
             return Err(bad("box.inner_size_m", "sizes must be positive".into()));
         }
