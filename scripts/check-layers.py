@@ -19,7 +19,7 @@ Usage: python3 scripts/check-layers.py [src]
 """
 import os, re, sys
 LAYER = {"scene": 7, "rig": 6, "study": 6, "dem": 5, "lowamp": 5, "contact": 4,
-         "material": 3, "signal": 3, "plot": 2, "report": 2, "table": 2, "io": 1,
+         "material": 3, "signal": 3, "plot": 2, "report": 2, "table": 2, "io": 1, "progress": 1,
          "units": 1, "error": 0}
 root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "src")
 ref = re.compile(r"\bcrate::([a-z_]+)")

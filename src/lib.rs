@@ -29,7 +29,7 @@
 //! sensors), [`dem`] (the DEM engine), [`lowamp`] (equivalent-solid model of chapter 4),
 //! [`contact`] (contact laws), [`material`] (viscoelastic models, time–temperature
 //! superposition, Prony fitting), [`signal`] (traces and analysers), [`plot`] (figures),
-//! [`report`] (tables and JSON), [`table`] (the small CSV table reader), [`io`] (safe file
+//! [`report`] (tables and JSON), [`progress`] (progress bars on a terminal), [`table`] (the small CSV table reader), [`io`] (safe file
 //! writing, fingerprints, output naming), [`units`] (standard gravity, Γ, C_eq), [`error`]
 //! (typed errors). A module imports only from those below it.
 #![warn(missing_docs)]
@@ -42,6 +42,7 @@ pub mod io;
 pub mod lowamp;
 pub mod material;
 pub mod plot;
+pub mod progress;
 pub mod report;
 pub mod rig;
 pub mod scene;

@@ -12,6 +12,9 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(name = "grainrig", version, about, long_about = None)]
 pub struct Cli {
+    /// No progress bars (they are drawn only on a terminal, for work longer than about 2 s).
+    #[arg(long, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -32,6 +35,7 @@ enum Command {
 
 /// Run the parsed command.
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    grainrig::progress::enable(!cli.quiet);
     match cli.command {
         Command::Analyse(a) => analyse::run(a),
         Command::Material(a) => material::run(a),

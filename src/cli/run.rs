@@ -52,7 +52,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         svg: a.svg,
         out_dir: a.out_dir,
         halve_dt: a.halve_dt,
-        progress: !a.json,
+        progress: grainrig::progress::visible(),
     };
     let outcome = grainrig::scene::run(&doc, &opts)?;
     outcome.report.emit(a.json);

@@ -48,9 +48,6 @@ pub struct Args {
     /// Print one JSON object instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
     /// Figures as SVG instead of PNG.
     #[arg(long)]
     pub svg: bool,
@@ -134,7 +131,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         threads: a.threads,
         shard,
         max_points: a.max_points,
-        progress: !a.quiet,
+        progress: grainrig::progress::visible(),
         plots: !a.no_plots,
         svg: a.svg,
     };

@@ -247,7 +247,10 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     world.pp.tangential.mu = 0.0;
     world.pw.tangential.mu = 0.0;
     let growth = spec.growth_steps.max(1);
+    // Progress over the step budget: growth, then settling until the bed is at rest.
+    let mut bar = crate::progress::Progress::new("packing", spec.max_steps.max(growth), "steps");
     for s in 1..=growth {
+        bar.set(s);
         let f = spec.initial_radius_fraction
             + (1.0 - spec.initial_radius_fraction) * (s as f64 / growth as f64);
         for i in 0..n {
@@ -261,6 +264,7 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     loop {
         world.step(&mut driver)?;
         steps += 1;
+        bar.set(steps);
         let ratio = world.stats.unbalanced_ratio(n);
         if steps.is_multiple_of(50) && ratio < spec.unbalanced_ratio {
             break;

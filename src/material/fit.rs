@@ -317,7 +317,9 @@ pub fn fit_prony_auto(
     }
     let mut tried = Vec::new();
     let mut best: Option<(f64, PronyFit)> = None;
+    let mut bar = crate::progress::Progress::new("fitting", max_terms as u64, "term counts");
     for n in 1..=max_terms {
+        bar.set(n as u64 - 1);
         let clock = std::time::Instant::now();
         let fit = fit_prony(
             data,

@@ -105,6 +105,7 @@ pub struct DemPointOut {
     /// DEM ledger closure.
     pub dem_ledger_closure_rel_error: f64,
     /// The rig's power-flow result, if the instruments were kept, W.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub dem_rig_power_w: Option<f64>,
     /// DEM run time of the point, s.
     pub dem_run_time_s: f64,
@@ -115,6 +116,7 @@ pub struct DemPointOut {
     /// Modal / DEM power.
     pub model_over_dem: f64,
     /// Reference power at the point, if any, W.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_power_w: Option<f64>,
 }
 
@@ -132,8 +134,10 @@ pub struct DemComparison {
     /// Transient excluded, s.
     pub transient_s: f64,
     /// Background dissipation subtracted (X = 1e-12 m), W, when the scene runs one.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub background_power_w: Option<f64>,
     /// Its uncertainty, W.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub background_power_w_uncertainty: Option<f64>,
     /// The points.
     pub points: Vec<DemPointOut>,
@@ -156,6 +160,7 @@ pub struct LowampOutcome {
     #[serde(flatten)]
     pub model: LowampResult,
     /// The same points through the DEM container rig.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub dem: Option<DemComparison>,
 }
 

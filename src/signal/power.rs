@@ -331,6 +331,7 @@ pub struct PowerResult {
     /// Total power per segment, W.
     pub segment_power_w: Vec<f64>,
     /// Welch estimate, when requested.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub welch: Option<WelchEstimate>,
     /// Warnings (short record, calibration range, …).
     pub notes: Vec<String>,

@@ -72,6 +72,7 @@ pub struct SteadyState {
     /// That excess over all the energy dissipated in the record.
     pub transient_share: f64,
     /// When not steady: a record length that should reach steady state, s.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub suggested_duration_s: Option<f64>,
 }
 

@@ -126,6 +126,8 @@ pub fn run_study(
         todo.truncate(m);
     }
 
+    // The sweep's own bar: the points' DEM bars stay hidden while it is up.
+    let _busy = crate::progress::busy();
     let bar = indicatif::ProgressBar::with_draw_target(
         Some(todo.len() as u64),
         if ctl.progress && std::io::stderr().is_terminal() {

@@ -61,6 +61,7 @@ pub struct ComparisonOut {
     /// Reference power, W.
     pub reference_power_w: f64,
     /// Reference friction fraction, if the table has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub friction_fraction: Option<f64>,
     /// Model power, W.
     pub model_power_w: f64,
@@ -88,6 +89,7 @@ pub struct Comparison {
     /// Frequencies where some low-amplitude row disagrees, Hz.
     pub disagreeing_hz: Vec<f64>,
     /// The widest agreeing run, Hz.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub agreement_band_hz: Option<[f64; 2]>,
     /// The agreement in words.
     pub agreement: String,
@@ -101,6 +103,7 @@ pub struct LowampResult {
     /// The particle material.
     pub material: String,
     /// Quality of the material fit, if the scene fitted one.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub material_fit: Option<String>,
     /// Frequency the medium is reported at (the mode set's), Hz.
     pub reference_frequency_hz: f64,
@@ -139,6 +142,7 @@ pub struct LowampResult {
     /// Pressure that gives 88.26 kPa with this E', Pa.
     pub pressure_for_thesis_pa: f64,
     /// Temperature at which the material has that E' at the reference frequency, °C.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub temperature_for_thesis_c: Option<f64>,
     /// Input scenarios (φ 0.60/0.64 × pressure model × depth × ν in eq 4-1).
     pub input_scenarios: Vec<InputScenario>,
@@ -169,6 +173,7 @@ pub struct LowampResult {
     /// The C_eq table.
     pub ceq_table: Vec<CeqRow>,
     /// The reference table beside the model, if the scene names one.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub comparison: Option<Comparison>,
     /// Files written (C_eq table, figures).
     pub files_written: Vec<PathBuf>,

@@ -46,27 +46,36 @@ pub struct PointResult {
     /// Energy dissipated over the shaking phase, J.
     pub dissipated_j: f64,
     /// Power-flow analyser on the virtual traces (calibrated), W.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rig_power_w: Option<f64>,
     /// Its 95 % uncertainty, W.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rig_power_w_uncertainty: Option<f64>,
     /// (rig − ledger wall work rate) / ledger wall work rate over the analysed window: both
     /// are the power delivered to the bed, one from the virtual traces (FFT power flow), one
     /// from the DEM's per-step wall force × box velocity.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rig_vs_ledger_rel_diff: Option<f64>,
     /// (rig − ledger dissipation rate) / ledger dissipation rate over the same window; differs
     /// from the above by the bed's release of stored energy (compaction), which no rig sees.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rig_vs_ledger_dissipation_rel_diff: Option<f64>,
     /// Release of stored mechanical energy by the bed in the window (dissipation − input), W.
     pub stored_energy_release_w: f64,
     /// Phase error removed by the calibration, rad.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub calibration_phase_rad: Option<f64>,
     /// Equivalent viscous damping from the rig, N·s/m.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rig_ceq_n_s_per_m: Option<f64>,
     /// Rig displacement amplitude, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rig_displacement_m: Option<f64>,
     /// Mean coordination number (if asked).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub coordination_number: Option<f64>,
     /// Mean sliding fraction (if asked).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub sliding_fraction: Option<f64>,
     /// DEM steps.
     pub steps: u64,
@@ -77,17 +86,21 @@ pub struct PointResult {
     /// Wall-clock time of the point, s.
     pub run_time_s: f64,
     /// Reference power, W.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_power_w: Option<f64>,
     /// Reference friction fraction.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_friction_fraction: Option<f64>,
     /// Files this point wrote (traces, ledger, snapshots).
     pub files_written: Vec<PathBuf>,
     /// Steady state of the shaking phase ([`crate::signal::steady`]): the window where the
     /// dissipation rate and the walls' input agree, its powers, the transient's share, and a
     /// suggested duration when the run never settles (`None`: fewer than 5 whole cycles).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub steady: Option<crate::signal::steady::SteadyState>,
     /// The same point at half the time step (with `--halve-dt`): the time-step error
     /// estimate.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub halved_dt: Option<HalvedPoint>,
     /// The final ledger.
     pub ledger: Ledger,
@@ -130,6 +143,7 @@ pub struct ContainerResult {
     /// Settled bed: top of the highest sphere, m.
     pub bed_top_m: f64,
     /// Where the reference values come from, if the scene gives any.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_source: Option<String>,
     /// The operating points.
     pub points: Vec<PointResult>,

@@ -158,6 +158,8 @@ pub fn run_point(
         .filter(|_| out_dir.is_some())
         .map(|t| ((t / dt).round() as u64).max(1));
     let mut stats = outputs.contact_stats.then(ContactStats::default);
+    let mut vtk_series =
+        (outputs.vtk_series && snap_every.is_some()).then(crate::rig::vtk::Series::default);
     // Ledger samples for the energy-trace analyser: every `m` steps (rig blocks, or 100).
     let m_block = match &rig {
         Some(r) => ((1.0 / (r.sample_rate_hz * dt)).round() as usize).max(1),
@@ -170,8 +172,10 @@ pub fn run_point(
     let mut e_wall = vec![0.0];
     let mut ledger_rows: Vec<Ledger> = Vec::new();
     let sw_shake = Stopwatch::start();
+    let mut bar = crate::progress::Progress::new("shaking", nsteps, "steps");
     for step in 1..=nsteps {
         world.step(&mut drive)?;
+        bar.set(step);
         if let Some(st) = stats.as_mut() {
             st.sample(&world);
         }
@@ -201,9 +205,24 @@ pub fn run_point(
                         files_written.push(p);
                     }
                 }
+                if let Some(series) = vtk_series.as_mut() {
+                    let files = (
+                        o.output.file(&format!("{what}-particles"), "vtu"),
+                        o.output.file(&format!("{what}-box"), "vtu"),
+                    );
+                    if let (Some(pp), Some(pb)) = files {
+                        series.write(&world, s.box_.inner_size_m, &pp, &pb)?;
+                        files_written.extend([pp, pb]);
+                    }
+                }
             }
         }
     }
+    if let (Some(series), Some(p)) = (&vtk_series, o.output.file("snapshots", "pvd")) {
+        series.write_pvd(&p)?;
+        files_written.push(p);
+    }
+    bar.finish();
     let shake_s = sw_shake.seconds();
     let ledger = world.ledger;
 

@@ -60,6 +60,7 @@ pub struct DropResult {
     /// Steps of the run.
     pub steps: usize,
     /// The thesis's values for this row, if the scene gives them.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub thesis: Option<ThesisSpec>,
     /// The time-step study, if asked.
     pub time_step_study: Vec<TimeStepRow>,

@@ -29,8 +29,10 @@ pub struct ParticleRigResult {
     /// Largest cycle's total stiffness, N/m.
     pub total_stiffness_max_n_per_m: f64,
     /// Eq 5-9 average stiffness per sphere (⅔ of the tangent), N/m; spheres only.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub average_stiffness_eq_5_9_n_per_m: Option<f64>,
     /// Eq 5-19 shape factor (cylinder only).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub shape_factor: Option<f64>,
     /// Measured loss factor (mean over cycles, after the offset).
     pub loss_factor: f64,
@@ -73,6 +75,7 @@ pub struct ParticleRigResult {
     /// Warnings about the run (e.g. contacts opening).
     pub warnings: Vec<String>,
     /// The thesis's values, if the scene gives them.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub reference: Option<Reference>,
     /// The loop analyser's full result on the main trace (per-cycle detail).
     pub analysis: LoopResult,

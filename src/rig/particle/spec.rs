@@ -275,31 +275,31 @@ pub struct AnalysisSpec {
 #[serde(deny_unknown_fields)]
 pub struct Reference {
     /// Where the values come from (e.g. "Table 5.4 row 2").
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: String,
     /// Total stiffness of all specimens (Table 5.4 average), N/m.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub total_stiffness_n_per_m: Option<f64>,
     /// Minimum and maximum of Table 5.4's cycle-to-cycle range, N/m.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub total_stiffness_range_n_per_m: Option<[f64; 2]>,
     /// Per-particle stiffness quoted by the thesis (9.7 N/mm at 44 Hz), N/m.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stiffness_per_particle_n_per_m: Option<f64>,
     /// Eq 5-9 average stiffness quoted by the thesis (6.5 N/mm at 44 Hz), N/m.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_stiffness_eq_5_9_n_per_m: Option<f64>,
     /// Loss factor reported by the thesis.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub loss_factor: Option<f64>,
     /// Stiffness the thesis predicted with eq 5-19 (Table 5.3), N/m.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub predicted_stiffness_n_per_m: Option<f64>,
     /// Stiffness the thesis measured in the rig (Table 5.3), N/m.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rig_stiffness_n_per_m: Option<f64>,
     /// Loss factor the thesis measured in the rig (Table 5.3, before the 0.034 offset).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rig_loss_factor: Option<f64>,
 }
 

@@ -42,6 +42,7 @@ pub struct MapSummary {
     /// Largest energy per cycle, J.
     pub energy_max_j: f64,
     /// η = 0 column against 4μN(X − μN/k), max |Δ| (when the grid starts at η = 0), J.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub coulomb_edge_max_deviation_j: Option<f64>,
     /// The largest μ row against π η k X² over its stuck cells, max |Δ|, J.
     pub viscous_edge_max_deviation_j: f64,
@@ -73,6 +74,7 @@ pub struct SdofResult {
     /// The single runs.
     pub loops: Vec<LoopOutcome>,
     /// The energy map, if asked.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub map: Option<MapSummary>,
     /// Files written.
     pub files_written: Vec<PathBuf>,
