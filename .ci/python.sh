@@ -21,7 +21,11 @@ fi
   "maturin>=1.5,<2" "numpy>=1.21" "pytest>=7" "meshio>=5"
 
 export CARGO_TARGET_DIR=$root/target
-cargo build --bin grainrig
+# In CI, .ci/run's `cargo nextest run --no-run` has just built target/debug/grainrig; by
+# hand, build it (it may be stale).
+if [ -z "${CI:-}" ] || [ ! -x target/debug/grainrig ]; then
+  cargo build --bin grainrig
+fi
 # Build the wheel (dev profile, shared target directory) and install it into the venv.
 rm -rf "$root/target/wheels"
 (cd python && VIRTUAL_ENV=$venv "$venv/bin/maturin" build --profile dev --interpreter "$venv/bin/python" \
