@@ -275,7 +275,7 @@ pub struct AnalysisSpec {
 #[serde(deny_unknown_fields)]
 pub struct Reference {
     /// Where the values come from (e.g. "Table 5.4 row 2").
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default)]
     pub source: String,
     /// Total stiffness of all specimens (Table 5.4 average), N/m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
