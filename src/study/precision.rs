@@ -134,6 +134,7 @@ fn timed(exp: &dyn Experiment, point: &[(String, f64)]) -> Result<(Vec<(String, 
 /// Run the reference and every point of `points` (values in `keys` order) of `exp`, and
 /// tabulate each of `outputs`' error and the run time. `progress(i, n)` is called before
 /// each run (`i` = 0 is the reference).
+#[allow(clippy::too_many_arguments)] // each is a distinct part of the question asked
 pub fn work_precision(
     title: &str,
     exp: &dyn Experiment,

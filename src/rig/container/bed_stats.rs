@@ -74,11 +74,9 @@ impl BedSampler {
             }
         }
         let nw = w.walls.len();
-        if nw > 0 {
-            for (k, c) in w.wall_contacts.iter().enumerate() {
-                if c.touching {
-                    self.touched[k / nw] = true;
-                }
+        for (k, c) in w.wall_contacts.iter().enumerate() {
+            if let (true, Some(i)) = (c.touching, k.checked_div(nw)) {
+                self.touched[i] = true;
             }
         }
         let free = self.touched.iter().filter(|t| !**t).count();
