@@ -61,7 +61,11 @@ CONTAINER_POINT = obj({
     "rig_vs_ledger_dissipation_rel_diff": NUM, "calibration_phase_rad": NUM,
     "rig_ceq_n_s_per_m": NUM, "rig_displacement_m": NUM, "coordination_number": NUM,
     "sliding_fraction": NUM, "halved_dt": ANY_OBJ, "steady": STEADY,
-}, optional=("reference_power_w", "reference_friction_fraction", "rig_power_w",
+    "headline_power_w": NUM, "headline_power_w_uncertainty": NUM, "headline_steady": BOOL,
+    "headline_basis": STR, "critical_time_step_s": NUM, "time_step_fraction": NUM,
+    "phase_statistics": ANY_OBJ, "contact_properties": ANY_OBJ,
+}, optional=("critical_time_step_s", "time_step_fraction", "phase_statistics",
+             "contact_properties", "reference_power_w", "reference_friction_fraction", "rig_power_w",
              "rig_power_w_uncertainty", "rig_vs_ledger_rel_diff",
              "rig_vs_ledger_dissipation_rel_diff", "calibration_phase_rad",
              "rig_ceq_n_s_per_m", "rig_displacement_m", "coordination_number",
@@ -73,7 +77,8 @@ CONTAINER = obj({
     "bed_top_m": NUM, "bed_unbalanced_ratio": NUM, "box_mass_kg": NUM,
     "drive_mode": {"enum": ["prescribed", "shaker"]}, "lid": STR,
     "reference_source": STR, "points": arr(CONTAINER_POINT),
-}, optional=COMMON_OPT + ("kind", "reference_source"))
+    "bed": ANY_OBJ, "bed_compaction": ANY_OBJ, "bed_note": STR,
+}, optional=COMMON_OPT + ("kind", "reference_source", "bed_note"))
 
 SDOF_LOOP = obj({
     "label": STR, "friction_coefficient": NUM, "loss_factor_given": NUM,

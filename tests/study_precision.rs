@@ -17,8 +17,8 @@ fn grainrig(args: &[&str]) -> Output {
 fn midpoint_quadrature_error_falls_as_one_over_m_squared() {
     // analytic:damper with a Coulomb element: the midpoint rule integrates F|v| over a period
     // with an O(1/M²) error (|cos| has kinks at the zero crossings), so doubling M divides
-    // the error by about 4 (Davis & Rabinowitz; the kinks at the crossings fall between the
-    // nodes only when M is not a multiple of 4 — choose M ≡ 2 mod 4 so they always do).
+    // the error by about 4. The same M mod 4 throughout (M ≡ 2 puts each kink on a node) so
+    // the error constant does not jump between points.
     let exp = Analytic::new(
         "damper",
         &[
@@ -49,11 +49,13 @@ fn midpoint_quadrature_error_falls_as_one_over_m_squared() {
             "errors {errs:?}: ratio {ratio}"
         );
     }
-    // the error is measured against the closed form, so it is the real error: for M steps
-    // the relative error of the midpoint sum of |cos| is below (π/M)²/6 (a bound from the
-    // rule's error term on each smooth quarter-period)
+    // the error is measured against the closed form, so it is the real error. Bound: on the
+    // smooth cells the midpoint rule errs by at most h³/24·max|f''| each (h = 2π/M, f = |cos|,
+    // |f''| ≤ 1): 2π h²/24 in all; on the two cells holding a kink (f' jumps by 2) by at most
+    // h²·2/8 each. Relative to the exact 4: (π³/12 + π²/2)/M² = 7.52/M² (measured: 3.3/M²).
     for (m, e) in ms.iter().zip(&errs) {
-        let bound = (std::f64::consts::PI / m).powi(2) / 6.0;
+        let pi = std::f64::consts::PI;
+        let bound = (pi.powi(3) / 12.0 + pi * pi / 2.0) / (m * m);
         assert!(*e > 0.0 && *e < bound, "M = {m}: {e} vs bound {bound}");
     }
     // recommendation: the cheapest point within 1e-4 (here: the first M meeting it)
@@ -152,7 +154,7 @@ fn unknown_output_and_bad_reference_are_one_clear_error() {
 #[test]
 fn particle_rig_step_error_is_fourth_order() {
     // The rig integrates with classical RK4 (4th order): halving ω_max Δt (integration.omega_dt)
-    // divides the stiffness error by about 16 once in the asymptotic range. Ideal sensors so
+    // divides the stiffness error by at least about 16 once in the asymptotic range. Ideal sensors so
     // the step error is not hidden under noise; reference at omega_dt = 0.025.
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("rig.toml");
@@ -213,7 +215,10 @@ accel = { noise_fraction = 0.0 }
         .collect();
     let (r1, r2) = (errs[0] / errs[1], errs[1] / errs[2]);
     assert!(errs[2] > 0.0, "{errs:?}");
-    assert!(r2 > 8.0 && r2 < 32.0, "errors {errs:?}: ratios {r1} {r2}");
+    // at least fourth order: ≥ 16 per halving asymptotically (12 allows for the whole-step
+    // rounding of the sub-step count); measured 47 and 36 — the steady-state error of this
+    // smooth forced response falls faster than the local-error bound
+    assert!(r1 > 12.0 && r2 > 12.0, "errors {errs:?}: ratios {r1} {r2}");
 }
 
 #[test]

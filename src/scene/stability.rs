@@ -78,7 +78,9 @@ pub struct Row {
 }
 
 /// Small container scene: 8 spheres (Table 7.1 contact values) in a 60 × 60 × 40 mm box,
-/// shaken vertically. `over` is appended as extra TOML (sections win by being later keys in
+/// shaken vertically. The bed is the settled bed of section 6.3 without the tap compaction
+/// of [`crate::dem::packing`]: an elastic or frictionless bed never comes to rest after a tap
+/// (the rest has no local damping), and these cases test the integrator, not the packing. `over` is appended as extra TOML (sections win by being later keys in
 /// their own tables, so it is spliced into the named places instead).
 fn container(
     pp: &str,
@@ -107,6 +109,9 @@ mass_kg = 0.00211
 seed = 4
 growth_steps = 1000
 {packing}
+[packing.compaction]
+min_taps = 0
+max_taps = 0
 [shaking]
 direction = "vertical"
 {shaking}
