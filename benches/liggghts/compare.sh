@@ -15,7 +15,12 @@ work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cp "$here/in.damper200" "$work/"
 # The settled bed grainrig shakes, as a LIGGGHTS data file; the open box as an STL mesh.
-bed="$(ls "$root"/rigs/beds/bed-200-*.json | head -n1)"
+# the open-box bed (the lid scene ships its own, with spec.lid_height_m set)
+bed="$(python3 -c 'import glob, json, sys
+for f in sorted(glob.glob(sys.argv[1] + "/rigs/beds/bed-200-*.json")):
+    if json.load(open(f))["spec"].get("lid_height_m") is None:
+        print(f); break' "$root")"
+[ -n "$bed" ] || { echo "compare.sh: no open-box 200-sphere bed under rigs/beds"; exit 1; }
 python3 - "$bed" "$work" <<'PY'
 import json, sys
 bed = json.load(open(sys.argv[1])); out = sys.argv[2]
