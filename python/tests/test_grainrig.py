@@ -226,20 +226,22 @@ def test_run_refuses_an_unknown_key_naming_it():
 
 def test_vtk_series_reads_in_meshio(tmp_path):
     # References: the CSV snapshot written beside each .vtu (positions, spins), the scene's
-    # radius and box size, and the snapshot times k·0.01 s in the .pvd.
+    # radius and box size, and the snapshot times k·0.02 s in the .pvd.
     meshio = pytest.importorskip("meshio")
     r = grainrig.run(
         ROOT / "rigs" / "container-vertical-50hz.toml",
         out_dir=tmp_path,
-        set={"output.vtk_series": True, "output.snapshots_every_s": 0.01,
-             "shaking.duration_s": 0.05, "shaking.transient_s": 0.02},
+        # 5 cycles: the rig's power analyser needs at least two whole cycles after the
+        # transient to give an uncertainty (a NaN would fail the run's result check)
+        set={"output.vtk_series": True, "output.snapshots_every_s": 0.02,
+             "shaking.duration_s": 0.1, "shaking.transient_s": 0.02},
     )
     pvd = tmp_path / "container-vertical-50hz-snapshots.pvd"
     assert str(pvd) in r["points"][0]["files_written"]
     sets = ET.parse(pvd).getroot().find("Collection").findall("DataSet")
     assert len(sets) == 10
     for k, ds in enumerate(sets[::2]):
-        assert float(ds.get("timestep")) == pytest.approx(0.01 * (k + 1), abs=1e-9)
+        assert float(ds.get("timestep")) == pytest.approx(0.02 * (k + 1), abs=1e-9)
         m = meshio.read(tmp_path / ds.get("file"))
         c = np.genfromtxt(tmp_path / ds.get("file").replace("-particles.vtu", ".csv"),
                           delimiter=",", names=True)
