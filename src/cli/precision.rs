@@ -1,10 +1,9 @@
 //! `grainrig precision SCENE|analytic:NAME --vary KEY=… --reference KEY=VALUE --output NAME
 //! [--output NAME…] [--set KEY=VALUE]… [--target-rel-error E] [--json] [--plot-dir DIR]
-//! [--svg] [--quiet]` — error against run time (work–precision, [`grainrig::study::precision`]).
+//! [--svg]` (`--quiet`, global: no progress bar) — error against run time (work–precision, [`grainrig::study::precision`]).
 
-use grainrig::study::design::{Axis, Combine};
 use grainrig::study::precision::work_precision;
-use grainrig::study::spec::{self, Study};
+use grainrig::study::spec;
 use std::path::PathBuf;
 
 /// Arguments of `grainrig precision`.
@@ -58,9 +57,6 @@ pub struct Args {
     /// Figure as SVG instead of PNG.
     #[arg(long)]
     pub svg: bool,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 fn parse_reference(items: &[String]) -> anyhow::Result<Vec<(String, f64)>> {
@@ -84,36 +80,21 @@ fn parse_reference(items: &[String]) -> anyhow::Result<Vec<(String, f64)>> {
 
 /// Run `grainrig precision`.
 pub fn run(a: Args) -> anyhow::Result<()> {
-    use std::io::{IsTerminal, Write};
+    use std::io::Write;
     let fixed = a
         .set
         .iter()
         .map(|s| spec::parse_set(s))
         .collect::<Result<Vec<_>, _>>()?;
-    let axes = a
-        .vary
-        .iter()
-        .map(|v| Axis::parse(v, a.log))
-        .collect::<Result<Vec<_>, _>>()?;
-    let combine = if a.zip { Combine::Zip } else { Combine::Grid };
-    let study = Study::from_args(&a.target, axes, combine, fixed)?;
+    let study = super::sweep::from_args(&a.target, &a.vary, a.log, a.zip, fixed)?;
     let exp = super::sweep::experiment(&study)?;
     let reference = parse_reference(&a.reference)?;
     let keys = study.keys();
     let points = study.design.points()?;
     let title = format!("{} over {}", study.target.display(), keys.join(", "));
-    let bar = if !a.quiet && std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(points.len() as u64 + 1);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "precision [{bar:30}] {pos}/{len} runs  {elapsed_precise} elapsed, ETA {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(b)
-    } else {
-        None
-    };
+    // the shared progress bar (drawn after 2 s on a terminal, unless the global --quiet);
+    // it holds the terminal, so the runs inside draw none of their own
+    let mut bar = grainrig::progress::Progress::new("precision", points.len() as u64 + 1, "runs");
     let wp = work_precision(
         &title,
         exp.as_ref(),
@@ -122,15 +103,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         &reference,
         &a.output,
         a.target_rel_error,
-        |i, _| {
-            if let Some(b) = &bar {
-                b.set_position(i as u64);
-            }
-        },
+        |i, _| bar.set(i as u64),
     )?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let mut files = Vec::new();
     if let Some(dir) = &a.plot_dir {
         std::fs::create_dir_all(dir)

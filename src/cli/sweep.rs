@@ -89,13 +89,24 @@ fn resolve(a: &Args) -> anyhow::Result<Study> {
             a.target
         );
     }
-    let axes = a
-        .vary
+    from_args(&a.target, &a.vary, a.log, a.zip, fixed)
+}
+
+/// A study over a scene or analytic target from `--vary` axes (`--log`, `--zip`) and parsed
+/// `--set` overrides: what `sweep` and `precision` build from their command lines.
+pub(crate) fn from_args(
+    target: &str,
+    vary: &[String],
+    log: bool,
+    zip: bool,
+    fixed: Vec<(String, String)>,
+) -> anyhow::Result<Study> {
+    let axes = vary
         .iter()
-        .map(|v| Axis::parse(v, a.log))
+        .map(|v| Axis::parse(v, log))
         .collect::<Result<Vec<_>, _>>()?;
-    let combine = if a.zip { Combine::Zip } else { Combine::Grid };
-    Ok(Study::from_args(&a.target, axes, combine, fixed)?)
+    let combine = if zip { Combine::Zip } else { Combine::Grid };
+    Ok(Study::from_args(target, axes, combine, fixed)?)
 }
 
 /// The experiment a study names: a scene through the scene layer, or an analytic one.
@@ -367,10 +378,7 @@ fn thesis_table(rows: &[grainrig::study::thesis::ThesisRow]) -> String {
         "figure", "claim (metric of field)", "thesis", "ours"
     ));
     for r in rows {
-        let m = serde_json::to_value(r.check.metric)
-            .ok()
-            .and_then(|v| v.as_str().map(String::from))
-            .unwrap_or_default();
+        let m = r.check.metric.name();
         s.push_str(&format!(
             "    {:<12} {:<70} {:>12} {:>12}\n",
             r.check.figure,

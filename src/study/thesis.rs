@@ -44,6 +44,20 @@ pub enum Metric {
     OverLinearDamper,
 }
 
+impl Metric {
+    /// The name a study file writes (`argmax`, `max_over_min`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Value => "value",
+            Metric::Argmax => "argmax",
+            Metric::Argmin => "argmin",
+            Metric::Ratio => "ratio",
+            Metric::MaxOverMin => "max_over_min",
+            Metric::OverLinearDamper => "over_linear_damper",
+        }
+    }
+}
+
 /// One `[[thesis]]` entry.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -196,10 +210,7 @@ pub fn to_csv(rows: &[ThesisRow]) -> String {
     let q = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
     let mut s = String::from("figure,claim,metric,field,thesis_value,ours\n");
     for r in rows {
-        let m = serde_json::to_value(r.check.metric)
-            .ok()
-            .and_then(|v| v.as_str().map(String::from))
-            .unwrap_or_default();
+        let m = r.check.metric.name();
         s.push_str(&format!(
             "{},{},{m},{},{},{:e}\n",
             q(&r.check.figure),
