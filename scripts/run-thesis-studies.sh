@@ -5,6 +5,7 @@
 # scene or to bed preparation recomputes only what changed (the study fingerprint covers the
 # scene text; remove out/studies to start over).
 # Usage: scripts/run-thesis-studies.sh [GRAINRIG_BINARY] [extra sweep args, e.g. --threads 2]
+# (GRAINRIG_BINARY: `grainrig` on the PATH, or a path; default target/release/grainrig)
 # The Monte Carlo study (rigs/studies/sensitivity-table-8-1.toml, 600 runs) is not run here:
 #   grainrig sweep rigs/studies/sensitivity-table-8-1.toml --out-dir out/studies/sensitivity
 set -euo pipefail
