@@ -201,6 +201,21 @@ fn hostile_checkpoints_are_refused_with_a_reason() {
         println!("{what}: {e}");
         assert!(e.contains(reason), "{what}: {e}");
     }
+    // A bed whose recorded packing step today's limit refuses for its own contacts (as a
+    // bed packed before the damped limit can be): 5e-4 s is above 0.8 × the 2.556e-4 s of
+    // one Table 7.1 wall contact's rolling mode.
+    let mut lax = spec.clone();
+    lax.time_step_s = 5e-4;
+    plant(
+        dir.path(),
+        &lax,
+        &with(&|v| v["spec"]["time_step_s"] = 5e-4.into()),
+    );
+    let e = packing::read_checked(&packing::bed_path(dir.path(), &lax), &lax).unwrap_err();
+    assert!(
+        e.contains("packed at 5.000e-4 s, above the stable limit"),
+        "{e}"
+    );
 }
 
 /// A corrupt shipped checkpoint (the example: one coordinate of 1e300) is re-packed

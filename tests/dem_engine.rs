@@ -479,6 +479,108 @@ fn time_step_limit_sums_a_bodys_contacts() {
     );
 }
 
+/// Largest |root| of the staggered integrator's recurrence for a damped linear oscillator
+/// (ω = 1, step h, damping ratio ζ, dashpot on the half-step velocity):
+/// x₊ = (2 − h² − 2ζh)x − (1 − 2ζh)x₋, solved here with the quadratic formula: an
+/// independent statement of the integrator, not the engine's formula.
+fn recurrence_growth(h: f64, zeta: f64) -> f64 {
+    let (a, b) = (2.0 - h * h - 2.0 * zeta * h, 1.0 - 2.0 * zeta * h);
+    // λ² − aλ + b = 0
+    let disc = a * a - 4.0 * b;
+    if disc >= 0.0 {
+        let s = disc.sqrt();
+        ((a + s) / 2.0).abs().max(((a - s) / 2.0).abs())
+    } else {
+        b.abs().sqrt()
+    }
+}
+
+/// The damped time-step limit: the integrator's stable step for ζ (where the largest root
+/// of [`recurrence_growth`] reaches 1, found by bisection) is (2/ω)·(√(1+ζ²) − ζ), the
+/// factor `damping_step_factor` takes off eq 6-17's 1/ω beyond ζ = 0.75. At ζ = 3 (a
+/// frictionless sphere on the floor, k_n = 6500 N/m, m = 2.11 g) the world takes
+/// t_crit = 0.3246/ω and refuses 0.81 t_crit naming ζ; at its largest accepted step a
+/// sphere thrown at the floor comes to rest with the ledger closed, while the step eq
+/// 6-17 alone allowed (0.8/ω, 2.5× the damped limit) grows without bound.
+#[test]
+fn time_step_limit_accounts_for_damping() {
+    use grainrig::dem::engine::damping_step_factor;
+    for zeta in [0.0, 0.2, 0.5, 0.75, 1.0, 2.0, 3.0] {
+        let (mut lo, mut hi) = (0.0, 3.0);
+        for _ in 0..80 {
+            let h = 0.5 * (lo + hi);
+            if recurrence_growth(h, zeta) <= 1.0 + 1e-12 {
+                lo = h;
+            } else {
+                hi = h;
+            }
+        }
+        let expect = lo.min(1.0);
+        let f = damping_step_factor(zeta);
+        assert!(
+            (f - expect).abs() < 1e-6,
+            "ζ = {zeta}: factor {f}, recurrence {expect}"
+        );
+    }
+    let zeta = 3.0;
+    let omega = (6500.0 / M).sqrt();
+    let t_crit = damping_step_factor(zeta) / omega;
+    assert!((t_crit * omega - 0.3246).abs() < 1e-4);
+    let rest = Vector3::new(0.0, 0.0, R - M * 9.81 / 6500.0);
+    let build = |dt: f64| {
+        World::new(WorldSpec {
+            positions: vec![rest],
+            radii: vec![R],
+            masses: vec![M],
+            walls: floor_only(),
+            escape: vec![],
+            pp: pp(zeta, 0.0),
+            pw: pp(zeta, 0.0),
+            options: ContactOptions::default(),
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+            time_step_s: Some(dt),
+        })
+    };
+    let l = build(1e-6).unwrap().limit.unwrap();
+    assert!((l.critical_s - t_crit).abs() < 1e-9 * t_crit, "{l:?}");
+    assert!((l.damping_ratio - zeta).abs() < 1e-9, "{l:?}");
+    let msg = build(0.81 * t_crit).unwrap_err().to_string();
+    assert!(
+        msg.contains("ζ = 3.000") && msg.contains("stable limit"),
+        "{msg}"
+    );
+    // Largest accepted step: thrown at the floor, the sphere settles; energy is booked.
+    let mut w = build(0.8 * t_crit * (1.0 - 1e-9)).unwrap();
+    w.vel[0] = Vector3::new(0.0, 0.0, -0.05);
+    w.reset_ledger();
+    w.run_prescribed(&AtRest, 2_000).unwrap();
+    let ke0 = 0.5 * M * 0.05 * 0.05;
+    assert!(w.vel[0].norm() < 1e-6, "not at rest: {:?}", w.vel[0]);
+    // At 80 % of a ζ = 3 dashpot's stable step the ledger's staggered dashpot work is
+    // coarse: measured closure 2.9 % of the energy thrown in (at the default 0.25 t_crit it
+    // is the stability matrix's ζ = 3 row); bounded, not exact.
+    assert!(w.ledger.residual_j().abs() < 0.05 * ke0, "{:?}", w.ledger);
+    // The undamped eq 6-17 step at ζ = 3: forced past the guard after the first step
+    // (the guard re-checks every 100 steps), the contact's motion grows until the guard
+    // or the contact's opening stops it.
+    let mut w = build(0.8 * t_crit).unwrap();
+    w.vel[0] = Vector3::new(0.0, 0.0, -0.05);
+    w.run_prescribed(&AtRest, 1).unwrap();
+    w.dt = 0.8 / omega;
+    let mut peak: f64 = 0.0;
+    for _ in 0..60 {
+        if w.run_prescribed(&AtRest, 1).is_err() {
+            break;
+        }
+        peak = peak.max(w.vel[0].norm());
+    }
+    // A damped contact can only lose speed; measured peak 0.45 m/s, 9× the throw.
+    assert!(
+        peak > 5.0 * 0.05,
+        "the unstable step should blow up: peak |v| = {peak} m/s"
+    );
+}
+
 /// A step that was stable when the world was built but is not once the sphere has fallen
 /// into a corner (gravity along the box diagonal): the run stops at a re-check of eq 6-17,
 /// naming the particle and the time (contacts change during a run; PFC re-evaluates eq

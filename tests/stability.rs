@@ -142,15 +142,25 @@ fn damping_ratio_0() {
 }
 #[test]
 fn damping_ratio_1() {
-    bounded("ζ = 1", false);
+    bounded("ζ = 1 (packing 1e-5 s)", false);
 }
 #[test]
 fn damping_ratio_2() {
-    bounded("ζ = 2", false);
+    bounded("ζ = 2 (packing 2e-6 s)", false);
 }
 #[test]
 fn damping_ratio_3() {
-    bounded("ζ = 3", false);
+    bounded("ζ = 3 (packing 2e-6 s)", false);
+}
+/// The damped step limit refuses the packing's fixed 5e-5 s at ζ = 3, naming the key and
+/// the damping ratio that shortened the limit.
+#[test]
+fn damping_ratio_3_packing_step_refused_by_name() {
+    let name = "ζ = 3, packing step left at 5e-5 s";
+    refused(name, "packing.time_step_s");
+    let dir = common::scratch();
+    let m = run_case(&case(name), dir.path()).unwrap_err().to_string();
+    assert!(m.contains("by its damping ratio ζ = "), "{m}");
 }
 #[test]
 fn friction_0() {
@@ -236,5 +246,5 @@ fn prony_tau_1e_11_at_1e_5() {
 /// Every case of the library's matrix has a test here (a new case needs one).
 #[test]
 fn every_case_is_tested() {
-    assert_eq!(cases().len(), 23, "add a test for the new stability case");
+    assert_eq!(cases().len(), 24, "add a test for the new stability case");
 }

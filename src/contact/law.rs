@@ -186,6 +186,9 @@ pub trait NormalLaw: Copy + Debug + Send + Sync {
 
     /// Tangent normal stiffness dF/dδ at overlap δ (N/m), for the time-step limit (eq 6-17).
     fn stiffness(&self, c: &Self::Coeffs, overlap_m: f64) -> f64;
+
+    /// Dashpot coefficient dF/dδ̇ at overlap δ (N·s/m), for the damped time-step limit.
+    fn damping(&self, c: &Self::Coeffs, overlap_m: f64) -> f64;
 }
 
 /// The tangential part of a contact law.
@@ -236,6 +239,10 @@ pub trait TangentialLaw: Copy + Debug + Send + Sync {
 
     /// Tangent shear stiffness (N/m) under the normal step `normal`, for the time-step limit.
     fn stiffness(&self, c: &Self::Coeffs, normal: &NormalStep) -> f64;
+
+    /// Shear dashpot coefficient (N·s/m) under the normal step `normal`, for the damped
+    /// time-step limit.
+    fn damping(&self, c: &Self::Coeffs, normal: &NormalStep) -> f64;
 }
 
 /// A complete contact law: a normal and a tangential part.

@@ -195,6 +195,10 @@ impl NormalLaw for LinearNormal {
     fn stiffness(&self, _c: &Dashpot, _overlap_m: f64) -> f64 {
         self.k_n_per_m
     }
+
+    fn damping(&self, c: &Dashpot, _overlap_m: f64) -> f64 {
+        c.c_s_per_m
+    }
 }
 
 /// State of an incremental shear spring: the stored elastic shear force and whether it
@@ -326,6 +330,10 @@ impl TangentialLaw for CoulombSpring {
 
     fn stiffness(&self, _c: &Dashpot, _normal: &NormalStep) -> f64 {
         self.k_s_per_m
+    }
+
+    fn damping(&self, c: &Dashpot, _normal: &NormalStep) -> f64 {
+        c.c_s_per_m
     }
 }
 

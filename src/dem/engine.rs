@@ -249,6 +249,9 @@ pub struct StepLimit {
     pub critical_s: f64,
     /// The mode that sets it.
     pub mode: StepMode,
+    /// That mode's damping ratio ζ; above 0.75 it shortens t_crit by
+    /// [`damping_step_factor`].
+    pub damping_ratio: f64,
     /// The body that sets it; `None` for a body with one contact (before contacts form).
     pub particle: Option<usize>,
     /// That body's particle contacts counted in the sum.
@@ -272,12 +275,21 @@ impl StepLimit {
             StepMode::Translational => "translational mode √(m/Σk)",
             StepMode::Tangential => "tangential (rolling) mode √(m/(3.5 Σk_s))",
         };
+        let damped = match damping_step_factor(self.damping_ratio) {
+            f if f < 1.0 => format!(
+                ", shortened ×{f:.3} by its damping ratio ζ = {:.3} (2(√(1+ζ²) − ζ))",
+                self.damping_ratio
+            ),
+            _ => String::new(),
+        };
         match self.particle {
             Some(i) => format!(
-                "{mode} of particle {i} with {} particle and {} wall contacts",
+                "{mode} of particle {i} with {} particle and {} wall contacts{damped}",
                 self.pair_contacts, self.wall_contacts
             ),
-            None => format!("{mode} of the lightest particle with its stiffest single contact"),
+            None => {
+                format!("{mode} of the lightest particle with its stiffest single contact{damped}")
+            }
         }
     }
 }
@@ -285,15 +297,36 @@ impl StepLimit {
 /// Accumulates each body's contact stiffness for eq 6-17.
 struct Stiffness {
     translational: f64,
+    /// Σ c of the contacts' stiffer parts (N·s/m).
+    translational_c: f64,
     tangential_omega2: f64,
+    /// Σ c_s (1/m + R²/I) = 2ζω of the tangential mode (1/s).
+    tangential_c: f64,
     pairs: usize,
     walls: usize,
+}
+
+/// The factor a damping ratio ζ takes off the stable step of the staggered (leapfrog)
+/// integrator, whose dashpots see the half-step velocity vₙ₋½: Δt_stable = (2/ω)(√(1+ζ²) − ζ)
+/// (the central-difference limit with damping, Belytschko, Liu & Moran, *Nonlinear Finite
+/// Elements*, §6.2.1; checked against the roots of the recurrence in `tests/dem_engine.rs`).
+/// Eq 6-17's √(m/k) = 1/ω is half the undamped limit 2/ω, so the critical step is
+/// t_crit = (1/ω)·min(1, 2(√(1+ζ²) − ζ)): unchanged up to ζ = 0.75, 0.83/ω at ζ = 1,
+/// 0.32/ω at ζ = 3.
+pub fn damping_step_factor(zeta: f64) -> f64 {
+    if zeta > 0.0 {
+        (2.0 * ((1.0 + zeta * zeta).sqrt() - zeta)).min(1.0)
+    } else {
+        1.0
+    }
 }
 
 impl Stiffness {
     const ZERO: Self = Stiffness {
         translational: 0.0,
+        translational_c: 0.0,
         tangential_omega2: 0.0,
+        tangential_c: 0.0,
         pairs: 0,
         walls: 0,
     };
@@ -310,19 +343,26 @@ impl Stiffness {
     ) {
         let (cn, ct) = c;
         let kn = law.normal().stiffness(cn, delta);
+        let c_n = law.normal().damping(cn, delta);
         let normal = NormalStep {
             force_n: kn * delta,
             elastic_n: kn * delta,
             ..Default::default()
         };
-        let ks = if law.tangential().active() {
-            law.tangential().stiffness(ct, &normal)
+        let (ks, c_s) = if law.tangential().active() {
+            (
+                law.tangential().stiffness(ct, &normal),
+                law.tangential().damping(ct, &normal),
+            )
         } else {
-            0.0
+            (0.0, 0.0)
         };
         self.translational += kn.max(ks);
+        self.translational_c += if kn >= ks { c_n } else { c_s };
         // R²/I = 1/(0.4 m) for a solid sphere.
-        self.tangential_omega2 += ks * (1.0 / m + r * r / (0.4 * m * r * r));
+        let coupling = 1.0 / m + r * r / (0.4 * m * r * r);
+        self.tangential_omega2 += ks * coupling;
+        self.tangential_c += c_s * coupling;
         if wall {
             self.walls += 1;
         } else {
@@ -332,16 +372,25 @@ impl Stiffness {
 
     /// This body's limit (mass `m`), if it has any stiffness.
     fn limit(&self, m: f64, particle: Option<usize>) -> Option<StepLimit> {
-        let t_tr = (m / self.translational).sqrt();
-        let t_tg = 1.0 / self.tangential_omega2.sqrt();
-        let (critical_s, mode) = if t_tg < t_tr {
-            (t_tg, StepMode::Tangential)
+        // ζ = c/(2√(mk)) of the translational mode; ζ = (2ζω)/(2ω) of the tangential one.
+        let zeta_tr = self.translational_c / (2.0 * (m * self.translational).sqrt());
+        let omega_tg = self.tangential_omega2.sqrt();
+        let zeta_tg = self.tangential_c / (2.0 * omega_tg);
+        let t_tr = (m / self.translational).sqrt() * damping_step_factor(zeta_tr);
+        let t_tg = damping_step_factor(zeta_tg) / omega_tg;
+        let (critical_s, mode, damping_ratio) = if t_tg < t_tr {
+            (t_tg, StepMode::Tangential, zeta_tg)
         } else {
-            (t_tr, StepMode::Translational)
+            (t_tr, StepMode::Translational, zeta_tr)
         };
         critical_s.is_finite().then_some(StepLimit {
             critical_s,
             mode,
+            damping_ratio: if damping_ratio.is_finite() {
+                damping_ratio
+            } else {
+                0.0
+            },
             particle,
             pair_contacts: self.pairs,
             wall_contacts: self.walls,
@@ -360,8 +409,9 @@ fn tighter(a: Option<StepLimit>, b: Option<StepLimit>) -> Option<StepLimit> {
 /// The critical step of eq 6-17, t_crit = min(√(m/max(k_n, k_s)), √(m/(3.5 k_s))), for a
 /// body of mass `min_mass` and radius `min_radius` with a single contact of the stiffer
 /// type (before contacts form; particle–particle only when `with_pairs`): the
-/// translational and the tangential (rolling) mode ([`StepMode`]). A world also sums each
-/// body's actual contacts ([`World::step_limit`]).
+/// translational and the tangential (rolling) mode ([`StepMode`]), each shortened by
+/// [`damping_step_factor`] of its damping ratio. A world also sums each body's actual
+/// contacts ([`World::step_limit`]).
 pub fn critical_time_step(
     min_mass: f64,
     min_radius: f64,
@@ -827,8 +877,9 @@ impl<L: ContactLaw> World<L> {
 
     /// The time-step limit of eq 6-17 as PFC applies it (section 6.2.2), for the bodies as
     /// they are now: per body, its contacts' stiffnesses summed (translational and the
-    /// coupled tangential mode, [`StepMode`]), and at least its stiffest single contact of
-    /// each type the world can form; the minimum over bodies. `None` when no contact can
+    /// coupled tangential mode, [`StepMode`]; their dashpots summed likewise shorten it by
+    /// [`damping_step_factor`]), and at least its stiffest single contact of each type the
+    /// world can form; the minimum over bodies. `None` when no contact can
     /// form.
     pub fn step_limit(&self) -> Option<StepLimit> {
         tighter(self.contacts_limit(), self.single_contact_limit())

@@ -15,7 +15,8 @@
 //! Integration is the centred-difference (leapfrog) scheme of eq 6-12..6-16. The time step
 //! is limited by eq 6-17 as PFC applies it (section 6.2.2): per body the stiffness of all
 //! its contacts summed, in the translational and the coupled tangential (rolling) mode
-//! √(m/(3.5 Σk_s)); a step above 0.8 × that limit is refused, at build and whenever
+//! √(m/(3.5 Σk_s)), each shortened by 2(√(1+ζ²) − ζ) where the mode's damping ratio ζ is
+//! above 0.75 ([`engine::damping_step_factor`]); a step above 0.8 × that limit is refused, at build and whenever
 //! contacts change during a run, and the default step is a quarter of it, which keeps the
 //! dissipated power within 1 % of the fine-step value ([`engine::StepLimit`]). Neighbours come
 //! from a cell grid with a Verlet skin; contacts and their shear history persist across steps.

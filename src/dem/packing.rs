@@ -914,6 +914,21 @@ impl Bed {
                 100.0 * MAX_OVERLAP_FRACTION
             ));
         }
+        // Its packing step must pass today's time-step limit on its own contacts: a bed
+        // packed under a laxer limit (before the damped limit of eq 6-17) is re-packed.
+        if let Some(limit) = self
+            .world(walls, Vec::new(), None)
+            .ok()
+            .and_then(|w| w.limit)
+        {
+            if spec.time_step_s > limit.max_step_s() {
+                return Err(format!(
+                    "it was packed at {:.3e} s, above the stable limit {:.3e} s of its own                      contacts (eq 6-17 with damping)",
+                    spec.time_step_s,
+                    limit.max_step_s()
+                ));
+            }
+        }
         Ok(())
     }
 

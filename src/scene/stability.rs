@@ -242,20 +242,31 @@ pub fn cases() -> Vec<Case> {
         Expect::Within,
         Bound::Dissipative,
     ));
-    for (name, zeta) in [
-        ("ζ = 0 (μ = 1)", 0.0),
-        ("ζ = 1", 1.0),
-        ("ζ = 2", 2.0),
-        ("ζ = 3", 3.0),
+    // A body's damping ratio grows as √(its contacts) and the rolling mode's by √3.5 over
+    // the contact's: above ζ ≈ 0.75 the damped limit ([`crate::dem::engine::damping_step_factor`])
+    // refuses the packing's fixed 5e-5 s step, so these scenes set their own.
+    for (name, zeta, packing_dt) in [
+        ("ζ = 0 (μ = 1)", 0.0, None),
+        ("ζ = 1 (packing 1e-5 s)", 1.0, Some("1e-5")),
+        ("ζ = 2 (packing 2e-6 s)", 2.0, Some("2e-6")),
+        ("ζ = 3 (packing 2e-6 s)", 3.0, Some("2e-6")),
     ] {
         let (pp, pw) = contacts(1.0, zeta, 1.0, None);
+        let packing = packing_dt.map_or(String::new(), |dt| format!("time_step_s = {dt}"));
         v.push(simple(
             name,
-            container(&pp, &pw, "", &base_shake, "open", "", 8),
+            container(&pp, &pw, "", &base_shake, "open", &packing, 8),
             Expect::Within,
             Bound::Dissipative,
         ));
     }
+    let (pp, pw) = contacts(1.0, 3.0, 1.0, None);
+    v.push(simple(
+        "ζ = 3, packing step left at 5e-5 s",
+        container(&pp, &pw, "", &base_shake, "open", "", 8),
+        Expect::Refused("packing.time_step_s"),
+        Bound::None,
+    ));
     for (name, mu) in [("μ = 0", 0.0), ("μ = 10", 10.0), ("μ = 100", 100.0)] {
         let (pp, pw) = contacts(1.0, 0.2, mu, None);
         v.push(simple(

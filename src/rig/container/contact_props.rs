@@ -240,9 +240,25 @@ pub type ShakingBed<'a> = (
 
 /// The bed a point of scene `s` is shaken from (the rig's one hook): the settled bed itself;
 /// a copy carrying the scene's own contacts when it was packed with `[packing.contacts]`;
-/// and, with `[contact_properties]`, a copy carrying their Kelvin–Voigt equivalent at
-/// `frequency_hz`.
+/// with `[contact_properties]`, a copy carrying their Kelvin–Voigt equivalent at
+/// `frequency_hz`; and with `contact_stiffness_scale`, those contacts' stiffnesses scaled.
 pub fn shaking_bed<'a>(
+    s: &super::spec::ContainerScene,
+    bed: &'a crate::dem::packing::Bed,
+    frequency_hz: f64,
+) -> Result<ShakingBed<'a>> {
+    let (mut bed, kv) = shaking_contacts(s, bed, frequency_hz)?;
+    if let Some(k) = s.contact_stiffness_scale.filter(|k| *k != 1.0) {
+        let b = bed.to_mut();
+        for p in [&mut b.spec.pp, &mut b.spec.pw] {
+            p.normal_stiffness_n_per_m *= k;
+            p.shear_stiffness_n_per_m *= k;
+        }
+    }
+    Ok((bed, kv))
+}
+
+fn shaking_contacts<'a>(
     s: &super::spec::ContainerScene,
     bed: &'a crate::dem::packing::Bed,
     frequency_hz: f64,

@@ -445,6 +445,12 @@ pub struct ContainerScene {
     /// fixed values above (optional; [`super::contact_props`]).
     #[serde(default)]
     pub contact_properties: Option<super::contact_props::ContactPropertiesSpec>,
+    /// A factor on every shaking contact's normal and shear stiffness (both pair types),
+    /// damping ratios kept, so the contacts' loss factor is the same at every level: the
+    /// particle-stiffness axis of Figure 7.10 as one key. The bed is still packed with the
+    /// unscaled contacts (or `[packing.contacts]`). Default 1.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_stiffness_scale: Option<f64>,
 }
 
 impl ContainerScene {
@@ -504,6 +510,7 @@ impl ContainerScene {
             output: None,
             reference: None,
             contact_properties: None,
+            contact_stiffness_scale: None,
         }
     }
 }
@@ -553,6 +560,14 @@ impl ContainerScene {
         if let Some(dt) = s.time_step_s {
             if !pos(dt) {
                 return Err(bad("time_step_s", "must be positive".into()));
+            }
+        }
+        if let Some(k) = s.contact_stiffness_scale {
+            if !pos(k) {
+                return Err(bad(
+                    "contact_stiffness_scale",
+                    "must be positive and finite".into(),
+                ));
             }
         }
         if !pos(s.shaking.duration_s) {
