@@ -963,10 +963,53 @@ fn render<DB: DrawingBackend>(
     } else {
         rows.len() as f64 * LEGEND_ROW + 10.0
     };
+    // A title wider than the figure is set smaller (down to the tick size), then broken
+    // into two lines at a space: never cut off at the edges.
+    let title_lines: Vec<String> = {
+        let avail = w - 2.0 * margin;
+        let mut size = FONT_TITLE;
+        while size > FONT_TICK && pt.size(&fig.title, size).0 > avail {
+            size -= 1.0;
+        }
+        if fig.title.is_empty() || pt.size(&fig.title, size).0 <= avail {
+            vec![fig.title.clone()]
+        } else {
+            let mid = (0..=fig.title.len() / 2)
+                .rev()
+                .find(|&i| fig.title.is_char_boundary(i))
+                .unwrap_or(0);
+            let cut = fig.title[..mid]
+                .rfind(' ')
+                .into_iter()
+                .chain(fig.title[mid..].find(' ').map(|i| i + mid))
+                .min_by_key(|&i| i.abs_diff(mid));
+            match cut {
+                Some(i) => vec![
+                    fig.title[..i].trim_end().to_string(),
+                    fig.title[i..].trim_start().to_string(),
+                ],
+                None => vec![fig.title.clone()],
+            }
+        }
+    };
+    let title_size = {
+        let avail = w - 2.0 * margin;
+        let widest = |size: f64| {
+            title_lines
+                .iter()
+                .map(|l| pt.size(l, size).0)
+                .fold(0.0, f64::max)
+        };
+        let mut size = FONT_TITLE;
+        while size > FONT_TICK && widest(size) > avail {
+            size -= 1.0;
+        }
+        size
+    };
     let title_h = if fig.title.is_empty() {
         0.0
     } else {
-        FONT_TITLE + 16.0
+        title_lines.len() as f64 * (title_size + 4.0) + 12.0
     };
     let x_axis_h = 8.0 + FONT_TICK + 8.0 + FONT_LABEL + 6.0;
     let x0 = margin + left;
@@ -980,14 +1023,16 @@ fn render<DB: DrawingBackend>(
         return Err("figure too small for its labels and legend".into());
     }
     if !fig.title.is_empty() {
-        pt.text(
-            &fig.title,
-            (w / 2.0, margin),
-            FONT_TITLE,
-            HPos::Center,
-            VPos::Top,
-            INK,
-        )?;
+        for (i, line) in title_lines.iter().enumerate() {
+            pt.text(
+                line,
+                (w / 2.0, margin + i as f64 * (title_size + 4.0)),
+                title_size,
+                HPos::Center,
+                VPos::Top,
+                INK,
+            )?;
+        }
     }
     for (i, p) in fig.panels.iter().enumerate() {
         let y0 = top + i as f64 * (ph + gap);

@@ -100,3 +100,45 @@ fn a_bad_contact_material_names_its_key() {
         "{e}"
     );
 }
+
+/// `contact_stiffness_scale` (Figure 7.10's axis) is the same as writing every shaking
+/// contact's normal and shear stiffness times the factor: on the one-bed scene (packed with
+/// `[packing.contacts]`), scale 4 and the four stiffnesses written as 4 × Table 7.1 give the
+/// same power to the bit; a scale of 0 or below is refused naming the key.
+#[test]
+fn contact_stiffness_scale_equals_scaled_stiffnesses() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("rigs/studies/scenes");
+    let doc = || {
+        let mut d = SceneDoc::read(&dir.join("container-vertical-one-bed.toml")).unwrap();
+        d.set("shaking.duration_s", "0.1").unwrap();
+        d.set("shaking.transient_s", "0.02").unwrap();
+        d
+    };
+    let mut scaled = doc();
+    scaled.set("contact_stiffness_scale", "4").unwrap();
+    let mut written = doc();
+    for (k, v) in [
+        ("particle_particle.normal_stiffness_n_per_m", "26000"),
+        ("particle_particle.shear_stiffness_n_per_m", "18452"),
+        ("particle_wall.normal_stiffness_n_per_m", "52000"),
+        ("particle_wall.shear_stiffness_n_per_m", "36904"),
+    ] {
+        written.set(k, v).unwrap();
+    }
+    let (a, b, base) = (point(&scaled), point(&written), point(&doc()));
+    assert_eq!(
+        a.power_w.to_bits(),
+        b.power_w.to_bits(),
+        "{} vs {}",
+        a.power_w,
+        b.power_w
+    );
+    assert_ne!(a.power_w, base.power_w, "the scale must change the run");
+    let mut bad = doc();
+    bad.set("contact_stiffness_scale", "0").unwrap();
+    let e = grainrig::scene::run(&bad, &RunOptions::default())
+        .err()
+        .expect("a zero scale must be refused")
+        .to_string();
+    assert!(e.contains("contact_stiffness_scale"), "{e}");
+}

@@ -2,11 +2,14 @@
 
 Run from the repository root after `pip install ./python`:
     python python/examples/reproduce_cli.py
-It prints the Python module's numbers and, when target/debug/grainrig (or $GRAINRIG) exists,
-the CLI's for the same inputs: they are the same library calls, so they agree to the last bit.
+It prints the Python module's numbers and, when a CLI binary is found ($GRAINRIG, else
+target/release/grainrig as the README's `cargo run --release` builds it, target/debug/grainrig,
+or `grainrig` on the PATH), the CLI's for the same inputs: they are the same library calls, so
+they agree to the last bit.
 """
 import json
 import os
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -14,11 +17,14 @@ import numpy as np
 
 import grainrig
 
-exe = os.environ.get("GRAINRIG", "target/debug/grainrig")
+exe = os.environ.get("GRAINRIG") or next(
+    (p for p in ("target/release/grainrig", "target/debug/grainrig") if Path(p).exists()),
+    shutil.which("grainrig"))
 
 
 def cli(*args):
-    if not Path(exe).exists():
+    if not exe or not Path(exe).exists():
+        print("  (no grainrig binary found: build it with `cargo build --release` to compare)")
         return None
     return json.loads(subprocess.run([exe, *args, "--json"], check=True,
                                      capture_output=True, text=True).stdout)

@@ -17,7 +17,8 @@ use crate::study::store::PointRecord;
 use std::path::{Path, PathBuf};
 
 /// A line of a multi-key figure: the other keys' values (bits), its label, its points.
-type Group = (Vec<u64>, String, Vec<(f64, f64)>);
+/// Points of one line: the other keys' values (bits), its label, (x, y) and y half-widths.
+type Group = (Vec<u64>, String, Vec<(f64, f64)>, Vec<f64>);
 
 fn safe(name: &str) -> String {
     name.chars()
@@ -224,11 +225,16 @@ pub fn draw(
                 } else {
                     // Lines against the first key, one per combination of the other keys.
                     let mut groups: Vec<Group> = Vec::new();
+                    let unc = format!("{f}_uncertainty");
                     for r in records {
                         let rest: Vec<u64> = r.values[1..].iter().map(|v| v.to_bits()).collect();
                         let Some(v) = value(r, f) else { continue };
+                        let e = value(r, &unc).unwrap_or(0.0);
                         match groups.iter_mut().find(|g| g.0 == rest) {
-                            Some(g) => g.2.push((r.values[0], v)),
+                            Some(g) => {
+                                g.2.push((r.values[0], v));
+                                g.3.push(e);
+                            }
                             None => {
                                 let label = axes[1..]
                                     .iter()
@@ -238,16 +244,24 @@ pub fn draw(
                                     })
                                     .collect::<Vec<_>>()
                                     .join(", ");
-                                groups.push((rest, label, vec![(r.values[0], v)]));
+                                groups.push((rest, label, vec![(r.values[0], v)], vec![e]));
                             }
                         }
                     }
                     if groups.len() > 8 {
                         continue;
                     }
+                    // Error bars (the result's 95 % half-width) where the result has one.
                     let series: Vec<Series> = groups
                         .into_iter()
-                        .map(|(_, label, pts)| Series::line(label, pts))
+                        .map(|(_, label, pts, errs)| {
+                            let line = Series::line(label, pts);
+                            if errs.iter().any(|e| *e > 0.0) {
+                                line.with_y_err(errs)
+                            } else {
+                                line
+                            }
+                        })
                         .collect();
                     plot::xy(&path, &chart, &series)?;
                     files.push(path);
