@@ -56,6 +56,26 @@ fn json_walk(args: &[&str]) -> serde_json::Value {
     v
 }
 
+/// [`json_walk`], and the output valid against `schemas/<schema>.schema.json` (written by
+/// `schemas/make_other_schemas.py`: closed objects, integer counts, keys present on every
+/// run required).
+fn json_walk_schema(args: &[&str], schema: &str) -> serde_json::Value {
+    let v = json_walk(args);
+    let file = root().join("schemas").join(format!("{schema}.schema.json"));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let val = jsonschema::validator_for(&s).unwrap_or_else(|e| panic!("{schema}: {e}"));
+    let errs: Vec<String> = val
+        .iter_errors(&v)
+        .map(|e| format!("{e} at {}", e.instance_path()))
+        .collect();
+    assert!(
+        errs.is_empty(),
+        "grainrig {args:?} against {schema}: {errs:#?}"
+    );
+    v
+}
+
 /// The drop at 1000 m/s used to report an overlap of 49 mm on a 15.1 mm sphere as a normal
 /// result: now a warning names the overlap and the bound (δ ≤ 0.1 R, Hertz small strain),
 /// and `--strict` fails after printing the report.
@@ -403,62 +423,80 @@ fn json_walk_material() {
     let model = dir.path().join("blue.toml");
     let m = model.to_str().unwrap();
     let d = "fixtures/material/dmta_blue_elastomer.csv";
-    json_walk(&["material", "master", "--data", d, "--json"]);
-    json_walk(&[
-        "material",
-        "master",
-        "--data",
-        d,
-        "--reference-c",
-        "15",
-        "--shift",
-        "given-wlf",
-        "--json",
-    ]);
-    json_walk(&[
-        "material",
-        "master",
-        "--data",
-        "fixtures/material/dmta_blue_elastomer_trios.txt",
-        "--json",
-    ]);
-    json_walk(&[
-        "material",
-        "fit",
-        "--data",
-        d,
-        "--terms",
-        "20",
-        "--compare",
-        "fixtures/material/prony_table_3_1_20c.csv@20",
-        "--out",
-        m,
-        "--json",
-    ]);
-    json_walk(&[
-        "material",
-        "query",
-        "--model",
-        m,
-        "--temperature-c",
-        "10",
-        "--frequency-hz",
-        "200",
-        "--json",
-    ]);
-    json_walk(&[
-        "material",
-        "kv",
-        "--model",
-        m,
-        "--temperature-c",
-        "20",
-        "--frequency-hz",
-        "100",
-        "--band-hz",
-        "10,1000",
-        "--json",
-    ]);
+    json_walk_schema(
+        &["material", "master", "--data", d, "--json"],
+        "material-master",
+    );
+    json_walk_schema(
+        &[
+            "material",
+            "master",
+            "--data",
+            d,
+            "--reference-c",
+            "15",
+            "--shift",
+            "given-wlf",
+            "--json",
+        ],
+        "material-master",
+    );
+    json_walk_schema(
+        &[
+            "material",
+            "master",
+            "--data",
+            "fixtures/material/dmta_blue_elastomer_trios.txt",
+            "--json",
+        ],
+        "material-master",
+    );
+    json_walk_schema(
+        &[
+            "material",
+            "fit",
+            "--data",
+            d,
+            "--terms",
+            "20",
+            "--compare",
+            "fixtures/material/prony_table_3_1_20c.csv@20",
+            "--out",
+            m,
+            "--json",
+        ],
+        "material-fit",
+    );
+    json_walk_schema(
+        &[
+            "material",
+            "query",
+            "--model",
+            m,
+            "--temperature-c",
+            "10",
+            "--frequency-hz",
+            "200",
+            "--json",
+        ],
+        "material-query",
+    );
+    json_walk_schema(
+        &[
+            "material",
+            "kv",
+            "--model",
+            m,
+            "--temperature-c",
+            "20",
+            "--frequency-hz",
+            "100",
+            "--band-hz",
+            "10,1000",
+            "--json",
+        ],
+        "material-kv",
+    );
 }
 
 /// Every bundled scene that runs in seconds, as it is.
@@ -519,14 +557,64 @@ fn json_walk_run_container_scenes() {
 #[test]
 fn json_walk_sweep_and_stability() {
     let dir = scratch();
-    json_walk(&[
+    let d = |s: &str| dir.path().join(s).to_str().unwrap().to_string();
+    json_walk_schema(
+        &[
+            "sweep",
+            "rigs/studies/ishigami-sobol.toml",
+            "--out-dir",
+            &d("sobol"),
+            "--json",
+        ],
         "sweep",
-        "rigs/studies/ishigami-sobol.toml",
-        "--out-dir",
-        dir.path().to_str().unwrap(),
-        "--json",
-    ]);
-    let v = json_walk(&["stability", "--only", "drop", "--json"]);
+    );
+    let mut parts = Vec::new();
+    for k in 1..=2 {
+        let v = json_walk_schema(
+            &[
+                "sweep",
+                "rigs/studies/ishigami-sobol.toml",
+                "--shard",
+                &format!("{k}/2"),
+                "--out-dir",
+                &d(&format!("s{k}")),
+                "--json",
+            ],
+            "sweep",
+        );
+        parts.extend(
+            v["files_written"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter_map(|f| f.as_str())
+                .filter(|f| f.contains(".shard-") && f.ends_with(".json"))
+                .map(String::from),
+        );
+    }
+    assert_eq!(parts.len(), 2, "{parts:?}");
+    let merged = d("merged");
+    let mut args: Vec<&str> = vec!["merge"];
+    args.extend(parts.iter().map(String::as_str));
+    args.extend(["--out-dir", &merged, "--json"]);
+    json_walk_schema(&args, "merge");
+    json_walk_schema(
+        &[
+            "precision",
+            "analytic:power-trace",
+            "--vary",
+            "record_cycles=5,10,20",
+            "--reference",
+            "record_cycles=200",
+            "--output",
+            "power_w",
+            "--plot-dir",
+            &d("prec"),
+            "--json",
+        ],
+        "precision",
+    );
+    let v = json_walk_schema(&["stability", "--only", "drop", "--json"], "stability");
     assert_eq!(v["failed"], 0, "{v}");
 }
 

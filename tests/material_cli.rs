@@ -29,7 +29,7 @@ fn query_from_data_answers_storage_modulus_and_loss_factor() {
     assert!((e / 7.20406837482802477e+06).log10().abs() < 0.04, "{j}");
     assert!((eta - 7.48151121572699029e-01).abs() < 0.07, "{j}");
     assert!(j["run_time_s"].as_f64().is_some());
-    assert!(j["storage_modulus_uncertainty_pa"].as_f64().unwrap() > 0.0);
+    assert!(j["storage_modulus_pa_uncertainty"].as_f64().unwrap() > 0.0);
     assert_eq!(j["extrapolated"], false);
 }
 

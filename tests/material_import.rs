@@ -456,7 +456,7 @@ fn material_figures_of_different_commands_never_collide() {
         let (ok, out, err) = grainrig(&args);
         assert!(ok, "{args:?}: {err}");
         let j: serde_json::Value = serde_json::from_str(&out).unwrap();
-        for p in j["plots"].as_array().unwrap() {
+        for p in j["files_written"].as_array().unwrap() {
             all.push(p.as_str().unwrap().to_string());
         }
     }

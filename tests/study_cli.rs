@@ -52,7 +52,7 @@ fn study_file_runs_and_lists_every_file_it_wrote() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["points_total"], 9);
     assert!(v["run_time_s"].as_f64().unwrap() > 0.0);
-    let files: Vec<&str> = v["files"]
+    let files: Vec<&str> = v["files_written"]
         .as_array()
         .unwrap()
         .iter()

@@ -110,7 +110,7 @@ fn power_analyser_error_against_record_length_on_the_command_line() {
     // the detected tone's frequency estimate on a short record)
     let rel = |i: usize| rows[i]["outputs"][0]["rel_error"].as_f64().unwrap();
     assert!(rel(2) < 1e-9 && rel(0) > rel(2), "{} {}", rel(0), rel(2));
-    let files = v["files"].as_array().unwrap();
+    let files = v["files_written"].as_array().unwrap();
     assert_eq!(files.len(), 1);
     let png = std::path::Path::new(files[0].as_str().unwrap());
     assert!(png.exists() && std::fs::metadata(png).unwrap().len() > 1000);

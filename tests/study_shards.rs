@@ -59,7 +59,7 @@ fn shards(base: &[&str], n: usize, root: &Path) -> Vec<PathBuf> {
             let spec = format!("{k}/{n}");
             let out = ok(run_in(base, &["--shard", &spec, "--json"], &dir));
             let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-            let files: Vec<String> = v["files"]
+            let files: Vec<String> = v["files_written"]
                 .as_array()
                 .unwrap()
                 .iter()

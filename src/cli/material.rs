@@ -644,7 +644,7 @@ fn plot_lines(r: &mut Report, plots: &[PathBuf]) {
         r.line(format!("plot: {}", p.display()));
     }
     r.json(
-        "plots",
+        "files_written",
         json!(plots
             .iter()
             .map(|p| p.display().to_string())
@@ -900,7 +900,7 @@ fn query(a: QueryArgs) -> anyhow::Result<()> {
     match (model.fit_rms_log10_storage, model.fit_rms_tan_delta) {
         (Some(es), Some(et)) => {
             r.num(
-                "storage_modulus_uncertainty_pa",
+                "storage_modulus_pa_uncertainty",
                 "± (RMS fit error)",
                 q.storage_modulus_pa * (10f64.powf(es) - 1.0),
                 "Pa",

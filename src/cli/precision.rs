@@ -117,7 +117,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let text = if a.json {
         let mut v = serde_json::to_value(&wp)?;
-        v["files"] = serde_json::json!(files);
+        v["files_written"] = serde_json::json!(files);
         let mut t = serde_json::to_string_pretty(&v)?;
         t.push('\n');
         t

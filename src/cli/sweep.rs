@@ -184,7 +184,7 @@ pub fn emit(
             "complete": r.complete,
             "run_time_s": r.run_time_s,
             "point_time_s": r.point_time_s,
-            "files": files,
+            "files_written": files,
         });
         if let Some(s) = shard {
             v["shard"] = json!({"index": s.index, "count": s.count});
