@@ -136,9 +136,9 @@ fn contact_stiffness_scale_equals_scaled_stiffnesses() {
     assert_ne!(a.power_w, base.power_w, "the scale must change the run");
     let mut bad = doc();
     bad.set("contact_stiffness_scale", "0").unwrap();
-    let e = grainrig::scene::run(&bad, &RunOptions::default())
-        .err()
-        .expect("a zero scale must be refused")
-        .to_string();
+    let e = match grainrig::scene::run(&bad, &RunOptions::default()) {
+        Ok(_) => panic!("a zero scale must be refused"),
+        Err(e) => e.to_string(),
+    };
     assert!(e.contains("contact_stiffness_scale"), "{e}");
 }
