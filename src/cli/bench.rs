@@ -62,6 +62,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let repeats = a.repeats.max(1);
     let mut rows = Vec::new();
     let mut heap = Vec::new();
+    // One bar over every timed run (the runs' own shaking bars stay hidden inside it).
+    let mut bar = grainrig::progress::Progress::new(
+        "bench",
+        (scenes.len() * repeats * threads.len()) as u64,
+        "runs",
+    );
     for path in &scenes {
         let mut doc = grainrig::scene::SceneDoc::read(path)?;
         for kv in &a.set {
@@ -117,6 +123,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 let c0 = cpu_seconds();
                 let r = pool.install(|| run_point(&s, &prep, &point, &PointOptions::default()))?;
                 let cpu = cpu_seconds() - c0;
+                bar.inc(1);
                 let row = &mut rows[first + k];
                 let n = row.particles as f64;
                 row.steps = r.steps;
@@ -132,6 +139,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
         }
     }
+    bar.finish();
     let peak = peak_rss_bytes();
     println!("| scene | particles | steps | threads | wall s median (min–max) | particle-steps/s | CPU s median | particle-steps per CPU-s | peak RSS MB | world bytes/particle | power W | closure | same bits as first |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
