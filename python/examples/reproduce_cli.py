@@ -33,13 +33,16 @@ def cli(*args):
 # 1. The main job: the shaken container, 50 Hz, 1.6 g, 200 spheres (Table 7.1).
 r = grainrig.run("rigs/container-vertical-50hz.toml")
 p = r["points"][0]
-print(f"main job   P = {p['power_w']:.6g} ± {p['power_w_uncertainty']:.2g} W "
-      f"(DEM energy slope), rig power flow {p['rig_power_w']:.6g} W, Γ = {p['gamma']:.4g}")
+print(f"main job   steady P = {p['headline_power_w']:.6g} ± {p['headline_power_w_uncertainty']:.2g} W, "
+      f"DEM energy slope {p['power_w']:.6g} ± {p['power_w_uncertainty']:.2g} W, "
+      f"rig power flow {p['rig_power_w']:.6g} W, Γ = {p['gamma']:.4g}")
 ref = cli("run", "rigs/container-vertical-50hz.toml")
 if ref:
     q = ref["points"][0]
-    print(f"  CLI      P = {q['power_w']:.6g} W, rig {q['rig_power_w']:.6g} W:",
-          "same" if (q["power_w"], q["rig_power_w"]) == (p["power_w"], p["rig_power_w"]) else "DIFFERENT")
+    keys = ("headline_power_w", "power_w", "rig_power_w")
+    print(f"  CLI      steady P = {q['headline_power_w']:.6g} W, slope {q['power_w']:.6g} W, "
+          f"rig {q['rig_power_w']:.6g} W:",
+          "same" if all(q[k] == p[k] for k in keys) else "DIFFERENT")
 
 # 2. A fixture trace: mass–spring–dashpot at 44 Hz, analysed from numpy arrays.
 d = np.genfromtxt("fixtures/signal/msd_44hz.csv", delimiter=",", names=True)
