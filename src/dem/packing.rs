@@ -414,6 +414,17 @@ pub fn place(spec: &PackingSpec) -> Result<Vec<V3>> {
     let h = lz.max(vol_needed / (lx * ly) + 2.0 * r0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(spec.seed);
     let mut out: Vec<V3> = Vec::with_capacity(spec.count);
+    // Cells of side 2r₀ over the fill volume: a new centre can only be closer than 2r₀ to
+    // centres in its own and the 26 neighbouring cells, so each attempt checks O(1) spheres
+    // (the same accept/reject decisions as checking all of them, in O(N) overall).
+    let cell = 2.0 * r0;
+    let dims = [lx, ly, h].map(|l| ((l / cell).floor() as usize).clamp(1, 1 << 20));
+    let index = |p: &V3| {
+        let c = |x: f64, n: usize| ((x / cell) as usize).min(n - 1);
+        (c(p.x, dims[0]), c(p.y, dims[1]), c(p.z, dims[2]))
+    };
+    let mut grid: std::collections::HashMap<(usize, usize, usize), Vec<u32>> =
+        std::collections::HashMap::new();
     let mut attempts = 0u64;
     while out.len() < spec.count {
         if attempts >= spec.max_attempts {
@@ -432,7 +443,19 @@ pub fn place(spec: &PackingSpec) -> Result<Vec<V3>> {
             rng.gen_range(r0..(h - r0).max(r0 * 1.000001)),
         );
         let min_d2 = 4.0 * r0 * r0;
-        if out.iter().all(|q| (q - p).norm_squared() >= min_d2) {
+        let (ci, cj, ck) = index(&p);
+        let clear = (ci.saturating_sub(1)..=(ci + 1).min(dims[0] - 1)).all(|i| {
+            (cj.saturating_sub(1)..=(cj + 1).min(dims[1] - 1)).all(|j| {
+                (ck.saturating_sub(1)..=(ck + 1).min(dims[2] - 1)).all(|k| {
+                    grid.get(&(i, j, k)).is_none_or(|v| {
+                        v.iter()
+                            .all(|&q| (out[q as usize] - p).norm_squared() >= min_d2)
+                    })
+                })
+            })
+        });
+        if clear {
+            grid.entry((ci, cj, ck)).or_default().push(out.len() as u32);
             out.push(p);
         }
     }
@@ -969,5 +992,45 @@ impl Bed {
         }
         w.reset_ledger();
         Ok(w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cell-grid placement takes exactly the decisions of the definition it replaces —
+    /// accept a random centre when it is at least 2r₀ from every centre placed so far, checked
+    /// against all of them — on the thesis's 200 spheres and on 3000 in a box whose fill
+    /// needs many rejections; the result is bit-identical.
+    #[test]
+    fn grid_placement_equals_the_all_pairs_definition() {
+        fn all_pairs(spec: &PackingSpec) -> Vec<V3> {
+            let r0 = spec.radius_m * spec.initial_radius_fraction;
+            let [lx, ly, lz] = spec.inner_size_m;
+            let vol = spec.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * r0.powi(3) / 0.25;
+            let h = lz.max(vol / (lx * ly) + 2.0 * r0);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(spec.seed);
+            let mut out: Vec<V3> = Vec::new();
+            while out.len() < spec.count {
+                let p = V3::new(
+                    rng.gen_range(r0..lx - r0),
+                    rng.gen_range(r0..ly - r0),
+                    rng.gen_range(r0..(h - r0).max(r0 * 1.000001)),
+                );
+                if out.iter().all(|q| (q - p).norm_squared() >= 4.0 * r0 * r0) {
+                    out.push(p);
+                }
+            }
+            out
+        }
+        let mut big = PackingSpec::thesis(3000, 7);
+        big.inner_size_m = [0.3, 0.2, 0.04];
+        for spec in [PackingSpec::thesis(200, 1), big] {
+            let got = place(&spec).unwrap();
+            let want = all_pairs(&spec);
+            assert_eq!(got.len(), spec.count);
+            assert!(got == want, "{} spheres: placements differ", spec.count);
+        }
     }
 }
