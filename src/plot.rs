@@ -1434,6 +1434,26 @@ pub fn heat_map_labelled(
     } else {
         (0.0, 1.0)
     };
+    heat_map_in_range(path, chart, z_label, xs, ys, z, zr)
+}
+
+/// [`heat_map_labelled`] with the colour range `zr` given (a categorical map whose colours
+/// must mean the same in every figure, e.g. phases 0–3), not taken from the data.
+pub fn heat_map_in_range(
+    path: &Path,
+    chart: &Chart,
+    z_label: &str,
+    xs: &[f64],
+    ys: &[f64],
+    z: &[Vec<f64>],
+    zr: (f64, f64),
+) -> Result<()> {
+    if !(zr.0.is_finite() && zr.1.is_finite() && zr.1 > zr.0) {
+        return Err(Error::Invalid(format!(
+            "{}: colour range {zr:?} must be finite and increasing",
+            path.display()
+        )));
+    }
     let fig = Figure {
         title: chart.title.clone(),
         x: Axis::linear(chart.x_label.clone()),

@@ -82,7 +82,14 @@ fn phase_cells(
         return Ok(None);
     }
     let (a, b) = (&axes[0], &axes[1]);
-    if a.values.len() < 2 || b.values.len() < 2 || records.len() != a.values.len() * b.values.len()
+    // Cells span midway between grid values: drawn only where each axis is evenly spaced
+    // (linearly, or in log10 for a log axis), else a cell's size would misstate its range
+    // (the labelled-points phase map is drawn either way).
+    if a.values.len() < 2
+        || b.values.len() < 2
+        || records.len() != a.values.len() * b.values.len()
+        || !evenly_spaced(&a.values, a.log)
+        || !evenly_spaced(&b.values, b.log)
     {
         return Ok(None);
     }
@@ -120,13 +127,14 @@ fn phase_cells(
         log_x: false,
         log_y: false,
     };
-    plot::heat_map_labelled(
+    plot::heat_map_in_range(
         &path,
         &chart,
         "phase: 0 solid (a), 1 transition (b), 2 convection (c), 3 gas (d)",
         &xs,
         &ys,
         &z,
+        (0.0, (Phase::ALL.len() - 1) as f64),
     )?;
     Ok(Some(path))
 }
