@@ -834,6 +834,14 @@ fn fit(a: FitArgs) -> anyhow::Result<()> {
         r.text("model_file", "model saved to", out.display().to_string());
     }
     plot_lines(&mut r, &plots);
+    // Every file written, the saved model first (the table names it above).
+    let written: Vec<String> = a
+        .out
+        .iter()
+        .chain(&plots)
+        .map(|p| p.display().to_string())
+        .collect();
+    r.json("files_written", json!(written));
     r.num("run_time_s", "run time", sw.seconds(), "s");
     r.emit(a.json)
         .context("writing the report to standard output")?;
