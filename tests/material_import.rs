@@ -456,8 +456,12 @@ fn material_figures_of_different_commands_never_collide() {
         let (ok, out, err) = grainrig(&args);
         assert!(ok, "{args:?}: {err}");
         let j: serde_json::Value = serde_json::from_str(&out).unwrap();
+        // The figures (fit lists its saved model first, which is not a figure).
         for p in j["files_written"].as_array().unwrap() {
-            all.push(p.as_str().unwrap().to_string());
+            let p = p.as_str().unwrap();
+            if !p.ends_with(".toml") {
+                all.push(p.to_string());
+            }
         }
     }
     // 4 (master) + 4 (fit) + 1 (query) + 1 (kv) distinct files, all on disk, all PNG.
