@@ -1405,19 +1405,6 @@ pub fn heat_map_labelled(
     ys: &[f64],
     z: &[Vec<f64>],
 ) -> Result<()> {
-    let monotone = |v: &[f64]| v.windows(2).all(|w| w[1] > w[0]) && v.iter().all(|x| x.is_finite());
-    if xs.len() < 2
-        || ys.len() < 2
-        || z.len() != xs.len()
-        || z.iter().any(|r| r.len() != ys.len())
-        || !monotone(xs)
-        || !monotone(ys)
-    {
-        return Err(Error::Invalid(format!(
-            "{}: heat map needs a full grid of at least 2 × 2 values on increasing x and y",
-            path.display()
-        )));
-    }
     let (zmin, zmax) = z
         .iter()
         .flatten()
@@ -1448,6 +1435,19 @@ pub fn heat_map_in_range(
     z: &[Vec<f64>],
     zr: (f64, f64),
 ) -> Result<()> {
+    let monotone = |v: &[f64]| v.windows(2).all(|w| w[1] > w[0]) && v.iter().all(|x| x.is_finite());
+    if xs.len() < 2
+        || ys.len() < 2
+        || z.len() != xs.len()
+        || z.iter().any(|r| r.len() != ys.len())
+        || !monotone(xs)
+        || !monotone(ys)
+    {
+        return Err(Error::Invalid(format!(
+            "{}: heat map needs a full grid of at least 2 × 2 values on increasing x and y",
+            path.display()
+        )));
+    }
     if !(zr.0.is_finite() && zr.1.is_finite() && zr.1 > zr.0) {
         return Err(Error::Invalid(format!(
             "{}: colour range {zr:?} must be finite and increasing",
