@@ -964,48 +964,37 @@ fn render<DB: DrawingBackend>(
         rows.len() as f64 * LEGEND_ROW + 10.0
     };
     // A title wider than the figure is set smaller (down to the tick size), then broken
-    // into two lines at a space: never cut off at the edges.
-    let title_lines: Vec<String> = {
-        let avail = w - 2.0 * margin;
-        let mut size = FONT_TITLE;
-        while size > FONT_TICK && pt.size(&fig.title, size).0 > avail {
-            size -= 1.0;
-        }
-        if fig.title.is_empty() || pt.size(&fig.title, size).0 <= avail {
-            vec![fig.title.clone()]
-        } else {
-            let mid = (0..=fig.title.len() / 2)
-                .rev()
-                .find(|&i| fig.title.is_char_boundary(i))
-                .unwrap_or(0);
-            let cut = fig.title[..mid]
-                .rfind(' ')
-                .into_iter()
-                .chain(fig.title[mid..].find(' ').map(|i| i + mid))
-                .min_by_key(|&i| i.abs_diff(mid));
-            match cut {
-                Some(i) => vec![
-                    fig.title[..i].trim_end().to_string(),
-                    fig.title[i..].trim_start().to_string(),
-                ],
-                None => vec![fig.title.clone()],
-            }
-        }
-    };
-    let title_size = {
-        let avail = w - 2.0 * margin;
-        let widest = |size: f64| {
-            title_lines
-                .iter()
-                .map(|l| pt.size(l, size).0)
-                .fold(0.0, f64::max)
-        };
+    // into two lines at the space nearest its middle: never cut off at the edges.
+    let avail = w - 2.0 * margin;
+    let fit = |lines: &[String]| {
+        let widest = |size| lines.iter().map(|l| pt.size(l, size).0).fold(0.0, f64::max);
         let mut size = FONT_TITLE;
         while size > FONT_TICK && widest(size) > avail {
             size -= 1.0;
         }
-        size
+        (size, widest(size) <= avail)
     };
+    let mut title_lines = vec![fig.title.clone()];
+    let (mut title_size, fits) = fit(&title_lines);
+    if !fits {
+        let t = &fig.title;
+        let mid = (0..=t.len() / 2)
+            .rev()
+            .find(|&i| t.is_char_boundary(i))
+            .unwrap_or(0);
+        let cut = t[..mid]
+            .rfind(' ')
+            .into_iter()
+            .chain(t[mid..].find(' ').map(|i| i + mid))
+            .min_by_key(|&i| i.abs_diff(mid));
+        if let Some(i) = cut {
+            title_lines = vec![
+                t[..i].trim_end().to_string(),
+                t[i..].trim_start().to_string(),
+            ];
+            title_size = fit(&title_lines).0;
+        }
+    }
     let title_h = if fig.title.is_empty() {
         0.0
     } else {

@@ -213,7 +213,8 @@ fn hostile_checkpoints_are_refused_with_a_reason() {
     );
     let e = packing::read_checked(&packing::bed_path(dir.path(), &lax), &lax).unwrap_err();
     assert!(
-        e.contains("packed at 5.000e-4 s, above the stable limit"),
+        e.contains("packed at 5.000e-4 s, above the stable limit")
+            && e.contains("s of its own contacts (eq 6-17 with damping)"),
         "{e}"
     );
 }

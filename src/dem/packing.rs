@@ -946,7 +946,8 @@ impl Bed {
         {
             if spec.time_step_s > limit.max_step_s() {
                 return Err(format!(
-                    "it was packed at {:.3e} s, above the stable limit {:.3e} s of its own                      contacts (eq 6-17 with damping)",
+                    "it was packed at {:.3e} s, above the stable limit {:.3e} s of its own \
+                     contacts (eq 6-17 with damping)",
                     spec.time_step_s,
                     limit.max_step_s()
                 ));

@@ -360,7 +360,8 @@ fn power_trace(d: &PowerTraceInput) -> Result<Vec<(String, f64)>> {
     let n = (d.record_cycles * d.sample_rate_hz / d.frequency_hz).round();
     if !(32.0..=5e7).contains(&n) {
         return Err(bad(format!(
-            "the record has {n} samples: record_cycles × sample_rate_hz / frequency_hz must              give 32 to 5e7"
+            "the record has {n} samples: record_cycles × sample_rate_hz / frequency_hz must \
+             give 32 to 5e7"
         )));
     }
     let n = n as usize;

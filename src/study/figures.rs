@@ -155,6 +155,7 @@ pub fn draw(
             let lines_only = *combine == Combine::Zip || axes.len() == 1;
             for f in &shown {
                 let path = dir.join(format!("{}-{}.{}", study.stem, safe(f), ext(svg)));
+                let unc = format!("{f}_uncertainty");
                 let chart = Chart {
                     title: format!("{}: {f}", study.title),
                     x_label: axes[0].key.clone(),
@@ -170,7 +171,6 @@ pub fn draw(
                     // One unnamed line (no legend; the y label names it) unless a band
                     // needs telling apart.
                     let mut series = vec![Series::line("", pts)];
-                    let unc = format!("{f}_uncertainty");
                     let band: Vec<(f64, f64, f64)> = records
                         .iter()
                         .filter_map(|r| Some((r.values[0], value(r, f)?, value(r, &unc)?)))
@@ -233,7 +233,6 @@ pub fn draw(
                 } else {
                     // Lines against the first key, one per combination of the other keys.
                     let mut groups: Vec<Group> = Vec::new();
-                    let unc = format!("{f}_uncertainty");
                     for r in records {
                         let rest: Vec<u64> = r.values[1..].iter().map(|v| v.to_bits()).collect();
                         let Some(v) = value(r, f) else { continue };
