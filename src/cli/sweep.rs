@@ -114,7 +114,11 @@ pub(crate) fn experiment(s: &Study) -> anyhow::Result<Box<dyn grainrig::study::E
     Ok(match &s.target {
         grainrig::study::Target::Scene(path) => {
             let run = grainrig::scene::study::SceneRun::read(path)?;
-            Box::new(grainrig::study::SceneExperiment::new(run, &s.fixed)?)
+            let axes = match &s.design {
+                grainrig::study::Design::Grid { axes, .. } => axes.as_slice(),
+                _ => &[],
+            };
+            Box::new(grainrig::study::SceneExperiment::new(run, &s.fixed)?.with_labels(axes))
         }
         other => study::build_experiment(other, &s.fixed)?,
     })
@@ -264,6 +268,10 @@ fn results_table(study: &Study, r: &StudyRun) -> String {
         return String::new();
     }
     let keys = study.keys();
+    let axes: &[grainrig::study::Axis] = match &study.design {
+        Design::Grid { axes, .. } => axes,
+        _ => &[],
+    };
     let fields = grainrig::study::table::fields(&r.records);
     let mut shown = grainrig::study::figures::shown_fields(study, &fields);
     shown.truncate(6);
@@ -284,7 +292,12 @@ fn results_table(study: &Study, r: &StudyRun) -> String {
             continue;
         }
         let mut row = vec![rec.index.to_string()];
-        row.extend(rec.values.iter().map(|v| fmt_num(*v)));
+        // A labelled axis shows its word (the CSV keeps the index).
+        row.extend(rec.values.iter().enumerate().map(|(i, v)| {
+            axes.get(i)
+                .and_then(|a| a.label(*v))
+                .map_or_else(|| fmt_num(*v), str::to_string)
+        }));
         for f in &shown {
             row.push(
                 rec.results

@@ -135,6 +135,9 @@ pub struct NormalStep {
     pub damping_n: f64,
     /// Elastic energy the ledger books as stored in the normal part after the step, J.
     pub stored_j: f64,
+    /// Contact radius a, m, for a tangential part whose stiffness follows it (Mindlin,
+    /// eq 5-16); 0 for laws without a contact area (the linear spring).
+    pub contact_radius_m: f64,
 }
 
 /// What a tangential law returns for one step of a touching contact.
@@ -174,8 +177,16 @@ pub trait NormalLaw: Copy + Debug + Send + Sync {
     ) -> NormalStep;
 
     /// The contact opened this step at overlap δ ≤ 0: returns the energy the ledger books as
-    /// stored in the normal part at this step and leaves the state as [`Self::apart`] does.
-    fn separate(&self, c: &Self::Coeffs, s: &mut Self::State, overlap_m: f64) -> f64;
+    /// stored in the normal part at this step (work a hereditary law knows it dissipated in
+    /// the step goes into `dissipated`) and leaves the state as [`Self::apart`] does.
+    fn separate(
+        &self,
+        c: &Self::Coeffs,
+        s: &mut Self::State,
+        overlap_m: f64,
+        dt_s: f64,
+        dissipated: &mut Dissipation,
+    ) -> f64;
 
     /// The pair is listed (a neighbour) but not touching this step.
     fn apart(&self, s: &mut Self::State);
@@ -189,6 +200,22 @@ pub trait NormalLaw: Copy + Debug + Send + Sync {
 
     /// Dashpot coefficient dF/dδ̇ at overlap δ (N·s/m), for the damped time-step limit.
     fn damping(&self, c: &Self::Coeffs, overlap_m: f64) -> f64;
+
+    /// Contact radius at overlap δ (m), as [`NormalStep::contact_radius_m`] reports it.
+    fn contact_radius(&self, _c: &Self::Coeffs, _overlap_m: f64) -> f64 {
+        0.0
+    }
+
+    /// The state of a contact found at overlap δ in a bed at rest (a world built on a bed
+    /// packed under another law): the law's own equilibrium memory, e.g. a hereditary law
+    /// fully relaxed at δ. Default: a contact never seen before.
+    fn settled(&self, _c: &Self::Coeffs, _overlap_m: f64) -> Self::State {
+        Self::State::default()
+    }
+
+    /// Fix the time step the law will be stepped with (a law may cache per-step factors;
+    /// stepping with another step stays correct, only slower). Default: nothing to cache.
+    fn prepare(&mut self, _dt_s: f64) {}
 }
 
 /// The tangential part of a contact law.
@@ -255,6 +282,8 @@ pub trait ContactLaw: Copy + Debug + Send + Sync {
     fn normal(&self) -> &Self::Normal;
     /// The tangential part.
     fn tangential(&self) -> &Self::Tangential;
+    /// Fix the time step both parts will be stepped with ([`NormalLaw::prepare`]).
+    fn prepare(&mut self, dt_s: f64);
     /// Both parts' coefficients for a contact between `bodies`.
     fn coefficients(&self, bodies: &Bodies) -> Coeffs<Self> {
         (
@@ -293,6 +322,9 @@ impl<N: NormalLaw, T: TangentialLaw> ContactLaw for Composite<N, T> {
     #[inline(always)]
     fn tangential(&self) -> &T {
         &self.tangential
+    }
+    fn prepare(&mut self, dt_s: f64) {
+        self.normal.prepare(dt_s);
     }
 }
 
@@ -361,7 +393,10 @@ impl<L: ContactLaw> Contact<L> {
             let mut stored_j = 0.0;
             if self.touching {
                 self.touching = false;
-                stored_j = self.law.normal().separate(cn, &mut self.normal, overlap_m);
+                stored_j =
+                    self.law
+                        .normal()
+                        .separate(cn, &mut self.normal, overlap_m, dt_s, &mut d);
                 if self.law.tangential().active() {
                     self.law
                         .tangential()

@@ -163,12 +163,20 @@ impl NormalLaw for LinearNormal {
             elastic_n: elastic,
             damping_n: f - elastic,
             stored_j: 0.5 * self.k_n_per_m * overlap_m * prev,
+            contact_radius_m: 0.0,
         }
     }
 
     /// The spring's last half step: ½k_n δₙ₋₁δₙ with δₙ ≤ 0 (zero if δₙ₋₁ is unknown).
     #[inline]
-    fn separate(&self, _c: &Dashpot, s: &mut PreviousOverlap, overlap_m: f64) -> f64 {
+    fn separate(
+        &self,
+        _c: &Dashpot,
+        s: &mut PreviousOverlap,
+        overlap_m: f64,
+        _dt_s: f64,
+        _dissipated: &mut Dissipation,
+    ) -> f64 {
         let prev = s.delta_prev;
         s.delta_prev = 0.0;
         if prev > 0.0 {
@@ -255,47 +263,20 @@ impl TangentialLaw for CoulombSpring {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) -> TangentialStep {
-        let ks = self.k_s_per_m;
-        let fs_prev = s.fs;
-        let mut fs = fs_prev;
-        fs -= v_s * (ks * dt_s);
-        let limit = self.mu * normal.elastic_n;
-        let mag = fs.norm();
-        let mut damping = V3::zeros();
-        if mag > limit {
-            let lim_fs = if mag > 0.0 { fs * (limit / mag) } else { fs };
-            dissipated.friction_j += if ks > 0.0 {
-                // Slip Δs = (F_s* − F_s)/k_s times the mean of the stored force before and
-                // after it: the elastic energy the slip releases.
-                (fs - lim_fs).dot(&(fs_prev + lim_fs)) / (2.0 * ks)
-            } else {
-                limit * v_s.norm() * dt_s
-            };
-            fs = lim_fs;
-            s.sliding = true;
-        } else {
-            s.sliding = false;
-            damping = v_s * (-c.c_s_per_m);
-        }
-        let stored_j = if ks > 0.0 {
-            fs.dot(&fs_prev) / (2.0 * ks)
-        } else {
-            0.0
-        };
-        s.fs = fs;
-        TangentialStep {
-            force: fs + damping,
-            damping,
-            sliding: s.sliding,
-            stored_j,
-        }
+        coulomb_step(
+            self.k_s_per_m,
+            c.c_s_per_m,
+            self.mu,
+            s,
+            v_s,
+            normal,
+            dt_s,
+            dissipated,
+        )
     }
 
-    /// The spring slides back to zero at the zero Coulomb limit of an open contact. The
-    /// energy it releases is the staggered energy it would store this step,
-    /// F_s*·F_s,ₙ₋₁/(2k_s) with the trial F_s* = F_s,ₙ₋₁ − k_s v_s Δt, booked as friction: the
-    /// slip work of the slide-back (what a resolved contact does as μF_n → 0 before it
-    /// opens), which keeps the ledger closed where PFC simply forgets the force.
+    /// The spring slides back to zero at the zero Coulomb limit of an open contact
+    /// ([`coulomb_separate`]).
     #[inline]
     fn separate(
         &self,
@@ -305,13 +286,7 @@ impl TangentialLaw for CoulombSpring {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) {
-        let ks = self.k_s_per_m;
-        if ks > 0.0 {
-            let prev = s.fs;
-            let trial = prev - v_s * (ks * dt_s);
-            dissipated.friction_j += trial.dot(&prev) / (2.0 * ks);
-        }
-        *s = ShearSpring::default();
+        coulomb_separate(self.k_s_per_m, s, v_s, dt_s, dissipated);
     }
 
     #[inline(always)]
@@ -335,6 +310,80 @@ impl TangentialLaw for CoulombSpring {
     fn damping(&self, c: &Dashpot, _normal: &NormalStep) -> f64 {
         c.c_s_per_m
     }
+}
+
+/// One step of an incremental shear spring of stiffness `ks` (N/m) with dashpot `c_s`
+/// (N·s/m) and Coulomb slider `mu` — [`CoulombSpring`]'s step, shared with the Mindlin
+/// spring whose stiffness changes from step to step ([`crate::contact::hertz_mindlin`]).
+/// Trial force F_s* = F_s − k_s v_s Δt (eq 6-7, 6-8); above μ F_el (eq 6-29, 6-30) its
+/// magnitude is replaced by the limit and the slip work booked; below, the dashpot −c_s v_s
+/// acts (eq 6-21). Stored energy: the staggered F_s,ₙ·F_s,ₙ₋₁/(2k_s) (module docs).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn coulomb_step(
+    ks: f64,
+    c_s: f64,
+    mu: f64,
+    s: &mut ShearSpring,
+    v_s: &V3,
+    normal: &NormalStep,
+    dt_s: f64,
+    dissipated: &mut Dissipation,
+) -> TangentialStep {
+    let fs_prev = s.fs;
+    let mut fs = fs_prev;
+    fs -= v_s * (ks * dt_s);
+    let limit = mu * normal.elastic_n;
+    let mag = fs.norm();
+    let mut damping = V3::zeros();
+    if mag > limit {
+        let lim_fs = if mag > 0.0 { fs * (limit / mag) } else { fs };
+        dissipated.friction_j += if ks > 0.0 {
+            // Slip Δs = (F_s* − F_s)/k_s times the mean of the stored force before and
+            // after it: the elastic energy the slip releases.
+            (fs - lim_fs).dot(&(fs_prev + lim_fs)) / (2.0 * ks)
+        } else {
+            limit * v_s.norm() * dt_s
+        };
+        fs = lim_fs;
+        s.sliding = true;
+    } else {
+        s.sliding = false;
+        damping = v_s * (-c_s);
+    }
+    let stored_j = if ks > 0.0 {
+        fs.dot(&fs_prev) / (2.0 * ks)
+    } else {
+        0.0
+    };
+    s.fs = fs;
+    TangentialStep {
+        force: fs + damping,
+        damping,
+        sliding: s.sliding,
+        stored_j,
+    }
+}
+
+/// An incremental shear spring of stiffness `ks` whose contact opened: it slides back to
+/// zero at the zero Coulomb limit. The energy it releases is the staggered energy it would
+/// store this step, F_s*·F_s,ₙ₋₁/(2k_s) with the trial F_s* = F_s,ₙ₋₁ − k_s v_s Δt, booked
+/// as friction: the slip work of the slide-back (what a resolved contact does as μF_n → 0
+/// before it opens), which keeps the ledger closed where PFC simply forgets the force.
+#[inline]
+pub fn coulomb_separate(
+    ks: f64,
+    s: &mut ShearSpring,
+    v_s: &V3,
+    dt_s: f64,
+    dissipated: &mut Dissipation,
+) {
+    if ks > 0.0 {
+        let prev = s.fs;
+        let trial = prev - v_s * (ks * dt_s);
+        dissipated.friction_j += trial.dot(&prev) / (2.0 * ks);
+    }
+    *s = ShearSpring::default();
 }
 
 /// The thesis's PFC contact (section 6.2.3): linear spring–dashpot normal × Coulomb shear

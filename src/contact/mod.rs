@@ -19,13 +19,17 @@
 //!   coefficient ↔ loss factor (eq 6-18, 6-22, 6-24..6-28).
 //! - [`specimen`]: axial stiffness of a cylindrical specimen with shape factor (eq 5-19).
 //! - [`viscoelastic`]: the Prony-series Hertz contact of the drop test (section 5.4), a
-//!   hereditary integral (eq 3-1) with an exact exponential update per term.
+//!   hereditary integral (eq 3-1) with an exact exponential update per term; the same
+//!   update as a DEM normal law ([`viscoelastic::PronyNormal`]).
+//! - [`hertz_mindlin`]: Hertz normal × Mindlin tangential contacts for the DEM (eq 5-4,
+//!   5-16 with a dashpot and Coulomb slip), with the grain's E and ν.
 //!
 //! Not here: neighbour search, contact detection and the rotation of shear springs into a
 //! new tangent plane (the [`crate::dem`] engine's job); adhesion; plasticity.
 
 pub mod damping;
 pub mod hertz;
+pub mod hertz_mindlin;
 pub mod law;
 pub mod linear;
 pub mod mindlin;
@@ -33,10 +37,11 @@ pub mod specimen;
 pub mod viscoelastic;
 
 pub use hertz::{effective_modulus, effective_radius, Hertz};
+pub use hertz_mindlin::{Grain, HertzMindlinLaw, HertzNormal, MindlinCoulomb};
 pub use law::{Bodies, Composite, Contact, ContactLaw, Dissipation, NormalLaw, TangentialLaw};
 pub use linear::{
     CoulombSpring, Damping, LinearContact, LinearLaw, LinearNormal, ShearSpring, TensionMode,
 };
 pub use mindlin::{Mindlin, MindlinSpring};
 pub use specimen::{Cylinder, FreeArea};
-pub use viscoelastic::{Pairing, PronyHertz};
+pub use viscoelastic::{Pairing, PronyHertz, PronyHertzLaw, PronyNormal};

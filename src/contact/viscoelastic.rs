@@ -45,6 +45,7 @@
 use crate::contact::hertz::effective_radius;
 use crate::error::{Error, Result};
 use crate::material::prony::PronySeries;
+use serde::{Deserialize, Serialize};
 
 /// Which bodies the viscoelastic contact joins (sets κ, see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,6 +54,140 @@ pub enum Pairing {
     SphereRigidPlate,
     /// Two identical viscoelastic spheres: κ = 1/(2(1 − ν²)), R* = R/2.
     IdenticalSpheres,
+}
+
+/// The hereditary state of a Prony contact besides its arms: ψ = δ^{3/2} of the material
+/// indentation, the indentations, the force, the recoverable energy and Σh_i.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PronyScalars {
+    /// ψ = δ_mat^{3/2}, m^{3/2}.
+    pub psi: f64,
+    /// Material indentation, m (the overlap while touching, the recovering dent after).
+    pub delta_mat_m: f64,
+    /// Geometric overlap at the last step, m.
+    pub delta_geo_m: f64,
+    /// Normal force, N.
+    pub force_n: f64,
+    /// Recoverable energy U, J (module docs).
+    pub energy_j: f64,
+    /// Σ h_i, Pa·m^{3/2}.
+    pub sum_h: f64,
+}
+
+/// Per-step factors of the arms (E_i, τ_i) at step Δt: decay e^{−Δt/τ_i} and gain
+/// E_i τ_i/Δt (1 − e^{−Δt/τ_i}); returns Σ gain.
+fn arm_factors(e: &[f64], tau: &[f64], dt_s: f64, decay: &mut [f64], gain: &mut [f64]) -> f64 {
+    let mut gain_sum = 0.0;
+    for i in 0..e.len() {
+        let x = dt_s / tau[i];
+        let one_minus = -(-x).exp_m1(); // 1 − e^{−x}, accurate for small x
+        decay[i] = (-x).exp();
+        // τ/Δt (1 − e^{−Δt/τ}) → 1 as τ/Δt → ∞ and → τ/Δt as τ/Δt → 0.
+        gain[i] = e[i] * if x > 0.0 { one_minus / x } else { 1.0 };
+        gain_sum += gain[i];
+    }
+    gain_sum
+}
+
+/// What one step of a Prony contact reads: the series' moduli, the contact's geometry
+/// factor A and the arms' factors at the step.
+struct StepFactors<'a> {
+    e_inf_pa: f64,
+    e0_pa: f64,
+    a_geom: f64,
+    decay: &'a [f64],
+    gain: &'a [f64],
+    gain_sum: f64,
+}
+
+/// Recoverable (glassy-unloading) energy of state `st` (J); see module docs.
+fn recoverable(e0: f64, e_inf: f64, a_geom: f64, st: &PronyScalars) -> f64 {
+    // R = Σ(E_i ψ − h_i) = (E_0 − E_∞)ψ − Σh_i
+    let r = (e0 - e_inf) * st.psi - st.sum_h;
+    let psi0 = (r / e0).max(0.0);
+    if st.psi <= psi0 {
+        return 0.0;
+    }
+    let d = st.delta_mat_m;
+    let d0 = (psi0 * psi0).cbrt();
+    a_geom * (e0 * 0.4 * (d * d * d.sqrt() - d0 * d0 * d0.sqrt()) - r * (d - d0))
+}
+
+/// One step of the exact exponential update to geometric overlap `overlap_m` (module
+/// docs): arms `h`, scalars `st`. The one implementation behind [`PronyHertz`] (drop test)
+/// and [`PronyNormal`] (DEM).
+#[inline]
+fn advance(f: &StepFactors<'_>, h: &mut [f64], st: &mut PronyScalars, overlap_m: f64) -> ViscoStep {
+    let u0 = st.energy_j;
+    let f0 = st.force_n;
+    let psi_old = st.psi;
+    let hist: f64 = f.decay.iter().zip(h.iter()).map(|(d, h)| d * h).sum();
+    let psi_trial = if overlap_m > 0.0 {
+        overlap_m * overlap_m.sqrt()
+    } else {
+        0.0
+    };
+    // Indentation at which the force would vanish (free recovery), from
+    // E_∞ψ + hist + K(ψ − ψ_old) = 0.
+    let k = f.e_inf_pa + f.gain_sum;
+    let psi_free = ((f.gain_sum * psi_old - hist) / k).max(0.0);
+    let touching = overlap_m > 0.0 && psi_trial >= psi_free;
+    let psi_new = psi_trial.max(psi_free);
+    let dpsi = psi_new - psi_old;
+    let mut sum_h = 0.0;
+    for ((h, d), g) in h.iter_mut().zip(f.decay).zip(f.gain) {
+        *h = d * *h + g * dpsi;
+        sum_h += *h;
+    }
+    st.sum_h = sum_h;
+    st.psi = psi_new;
+    st.delta_mat_m = if touching {
+        overlap_m
+    } else {
+        (psi_new * psi_new).cbrt()
+    };
+    let force = (f.a_geom * (f.e_inf_pa * psi_new + sum_h)).max(0.0);
+    let force = if touching { force } else { 0.0 };
+    st.force_n = force;
+    let work = 0.5 * (f0 + force) * (overlap_m - st.delta_geo_m);
+    st.delta_geo_m = overlap_m;
+    let u1 = recoverable(f.e0_pa, f.e_inf_pa, f.a_geom, st);
+    st.energy_j = u1;
+    ViscoStep {
+        force_n: force,
+        touching,
+        work_j: work,
+        dissipated_j: work - (u1 - u0),
+    }
+}
+
+/// Check a series' arms and moduli (shared by both contact forms).
+fn check_series(e_inf_pa: f64, arms: &[(f64, f64)], nu: f64) -> Result<f64> {
+    if !(e_inf_pa.is_finite() && e_inf_pa >= 0.0) {
+        return Err(Error::Invalid(format!(
+            "viscoelastic contact: E_inf must be finite and ≥ 0, got {e_inf_pa} Pa"
+        )));
+    }
+    for (i, &(e, tau)) in arms.iter().enumerate() {
+        if !(e.is_finite() && e >= 0.0 && tau.is_finite() && tau > 0.0) {
+            return Err(Error::Invalid(format!(
+                "viscoelastic contact: Prony arm {} needs E_i ≥ 0 and τ_i > 0, got E_i = {e} Pa, τ_i = {tau} s",
+                i + 1
+            )));
+        }
+    }
+    let e0 = e_inf_pa + arms.iter().map(|a| a.0).sum::<f64>();
+    if !(e0 > 0.0 && e0.is_finite()) {
+        return Err(Error::Invalid(
+            "viscoelastic contact: the instantaneous modulus E_0 must be positive".into(),
+        ));
+    }
+    if !(nu > -1.0 && nu < 0.5) {
+        return Err(Error::Invalid(format!(
+            "viscoelastic contact: Poisson ratio must lie in (−1, 0.5), got {nu}"
+        )));
+    }
+    Ok(e0)
 }
 
 /// A viscoelastic Hertz contact with its memory (one state per Prony arm).
@@ -70,12 +205,7 @@ pub struct PronyHertz {
     gain_sum: f64,
     // State.
     h: Vec<f64>,
-    psi: f64,
-    delta_mat_m: f64,
-    delta_geo_m: f64,
-    force_n: f64,
-    energy_j: f64,
-    sum_h: f64,
+    st: PronyScalars,
     e0_pa: f64,
 }
 
@@ -102,30 +232,7 @@ impl PronyHertz {
         radius_m: f64,
         pairing: Pairing,
     ) -> Result<Self> {
-        if !(e_inf_pa.is_finite() && e_inf_pa >= 0.0) {
-            return Err(Error::Invalid(format!(
-                "viscoelastic contact: E_inf must be finite and ≥ 0, got {e_inf_pa} Pa"
-            )));
-        }
-        for (i, &(e, tau)) in arms.iter().enumerate() {
-            if !(e.is_finite() && e >= 0.0 && tau.is_finite() && tau > 0.0) {
-                return Err(Error::Invalid(format!(
-                    "viscoelastic contact: Prony arm {} needs E_i ≥ 0 and τ_i > 0, got E_i = {e} Pa, τ_i = {tau} s",
-                    i + 1
-                )));
-            }
-        }
-        let e0 = e_inf_pa + arms.iter().map(|a| a.0).sum::<f64>();
-        if !(e0 > 0.0 && e0.is_finite()) {
-            return Err(Error::Invalid(
-                "viscoelastic contact: the instantaneous modulus E_0 must be positive".into(),
-            ));
-        }
-        if !(nu > -1.0 && nu < 0.5) {
-            return Err(Error::Invalid(format!(
-                "viscoelastic contact: Poisson ratio must lie in (−1, 0.5), got {nu}"
-            )));
-        }
+        let e0 = check_series(e_inf_pa, arms, nu)?;
         if !(radius_m.is_finite() && radius_m > 0.0) {
             return Err(Error::Invalid(format!(
                 "viscoelastic contact: radius must be positive, got {radius_m} m"
@@ -150,12 +257,7 @@ impl PronyHertz {
             gain: vec![0.0; n],
             gain_sum: 0.0,
             h: vec![0.0; n],
-            psi: 0.0,
-            delta_mat_m: 0.0,
-            delta_geo_m: 0.0,
-            force_n: 0.0,
-            energy_j: 0.0,
-            sum_h: 0.0,
+            st: PronyScalars::default(),
             e0_pa: e0,
         })
     }
@@ -182,24 +284,19 @@ impl PronyHertz {
 
     /// Current normal force (N).
     pub fn force_n(&self) -> f64 {
-        self.force_n
+        self.st.force_n
     }
 
     /// Current material indentation δ (m): the overlap while touching, the recovering
     /// dent while separated.
     pub fn indentation_m(&self) -> f64 {
-        self.delta_mat_m
+        self.st.delta_mat_m
     }
 
     /// Forget all history (a fresh, relaxed contact).
     pub fn reset(&mut self) {
         self.h.iter_mut().for_each(|v| *v = 0.0);
-        self.psi = 0.0;
-        self.delta_mat_m = 0.0;
-        self.delta_geo_m = 0.0;
-        self.force_n = 0.0;
-        self.energy_j = 0.0;
-        self.sum_h = 0.0;
+        self.st = PronyScalars::default();
     }
 
     fn set_dt(&mut self, dt_s: f64) {
@@ -207,29 +304,18 @@ impl PronyHertz {
             return;
         }
         self.dt_s = dt_s;
-        self.gain_sum = 0.0;
-        for i in 0..self.h.len() {
-            let x = dt_s / self.arms_tau_s[i];
-            let one_minus = -(-x).exp_m1(); // 1 − e^{−x}, accurate for small x
-            self.decay[i] = (-x).exp();
-            // τ/Δt (1 − e^{−Δt/τ}) → 1 as τ/Δt → ∞ and → τ/Δt as τ/Δt → 0.
-            self.gain[i] = self.arms_e_pa[i] * if x > 0.0 { one_minus / x } else { 1.0 };
-            self.gain_sum += self.gain[i];
-        }
+        self.gain_sum = arm_factors(
+            &self.arms_e_pa,
+            &self.arms_tau_s,
+            dt_s,
+            &mut self.decay,
+            &mut self.gain,
+        );
     }
 
     /// Recoverable (glassy-unloading) energy at the current state (J); see module docs.
     pub fn recoverable_energy(&self) -> f64 {
-        let e0 = self.e0_pa;
-        // R = Σ(E_i ψ − h_i) = (E_0 − E_∞)ψ − Σh_i
-        let r = (e0 - self.e_inf_pa) * self.psi - self.sum_h;
-        let psi0 = (r / e0).max(0.0);
-        if self.psi <= psi0 {
-            return 0.0;
-        }
-        let d = self.delta_mat_m;
-        let d0 = (psi0 * psi0).cbrt();
-        self.a_geom * (e0 * 0.4 * (d * d * d.sqrt() - d0 * d0 * d0.sqrt()) - r * (d - d0))
+        recoverable(self.e0_pa, self.e_inf_pa, self.a_geom, &self.st)
     }
 
     /// Advance by `dt_s` to the geometric overlap `overlap_m` (> 0 when the sphere's
@@ -241,56 +327,288 @@ impl PronyHertz {
     pub fn step(&mut self, overlap_m: f64, dt_s: f64) -> ViscoStep {
         if !(dt_s.is_finite() && dt_s > 0.0 && overlap_m.is_finite()) {
             return ViscoStep {
-                force_n: self.force_n,
-                touching: self.force_n > 0.0,
+                force_n: self.st.force_n,
+                touching: self.st.force_n > 0.0,
                 work_j: 0.0,
                 dissipated_j: 0.0,
             };
         }
         self.set_dt(dt_s);
-        let u0 = self.energy_j;
-        let f0 = self.force_n;
-        let psi_old = self.psi;
-        let hist: f64 = self.decay.iter().zip(&self.h).map(|(d, h)| d * h).sum();
-        let psi_trial = if overlap_m > 0.0 {
-            overlap_m * overlap_m.sqrt()
+        let f = StepFactors {
+            e_inf_pa: self.e_inf_pa,
+            e0_pa: self.e0_pa,
+            a_geom: self.a_geom,
+            decay: &self.decay,
+            gain: &self.gain,
+            gain_sum: self.gain_sum,
+        };
+        advance(&f, &mut self.h, &mut self.st, overlap_m)
+    }
+}
+
+/// Most Prony arms a DEM contact carries: its state is a fixed-size array, so the contact
+/// table stays flat (the thesis's series have 20 terms; the materials fit defaults to 20).
+pub const DEM_MAX_ARMS: usize = 32;
+
+/// The Prony-series viscoelastic Hertz contact as the normal part of a DEM contact law
+/// ([`crate::contact::law::NormalLaw`]): the same update as [`PronyHertz`] (one
+/// implementation, [`advance`]), with the series in fixed-size arrays and the per-step
+/// factors cached for the world's step ([`NormalLaw::prepare`]).
+///
+/// In the engine: the whole hereditary force is reported as `elastic_n` (it is what the
+/// Coulomb limit takes) and no dashpot force is returned; the law books its own
+/// dissipation (work − ΔU per step, module docs) as normal viscous work. The ledger's
+/// stored energy is the staggered form of [`StaggeredSpring`] less that dissipation, so its
+/// change is exactly the work the leapfrog does on the contact; it differs from U by a
+/// half-step boundary term. A contact that opens forgets its memory (the dent it leaves
+/// recovers at zero force; a pair that meets again starts relaxed): a simplification
+/// against the drop test's free recovery, which only matters for re-contacts within the
+/// slow arms' relaxation times. A bed built on a checkpoint packed under another law
+/// starts with every contact fully relaxed at its overlap ([`NormalLaw::settled`]).
+///
+/// Its stiffness for the time-step limit is the step's own incremental one,
+/// 1.5 A (E_∞ + Σ gain_i) √δ (the glassy E_0 before a step is fixed): arms much faster
+/// than the step act as dashpots E_i τ_i, arms much slower as springs E_i.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PronyNormal {
+    e_inf_pa: f64,
+    e0_pa: f64,
+    arms: usize,
+    e_pa: [f64; DEM_MAX_ARMS],
+    tau_s: [f64; DEM_MAX_ARMS],
+    kappa: f64,
+    dt_s: f64,
+    decay: [f64; DEM_MAX_ARMS],
+    gain: [f64; DEM_MAX_ARMS],
+    gain_sum: f64,
+}
+
+/// Per-contact constants of a DEM Prony contact.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PronyCoeffs {
+    /// A = 4/3 √R* κ (module docs), m^{1/2}.
+    pub a_geom: f64,
+    /// Effective radius R*, m.
+    pub r_star_m: f64,
+}
+
+/// Memory of a DEM Prony contact.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct PronyState {
+    /// The arms' states h_i (the first `arms` are used), Pa·m^{3/2}.
+    pub h: [f64; DEM_MAX_ARMS],
+    /// Indentation, force and energy.
+    pub scalars: PronyScalars,
+    /// The ledger's staggered energy.
+    pub booked: crate::contact::hertz_mindlin::StaggeredSpring,
+}
+
+impl PronyNormal {
+    /// The normal law of one pair type from `series` (at the scene's temperature), the
+    /// Poisson ratio, and the partner: another sphere of the same material (`wall = false`,
+    /// κ = 1/(2(1 − ν²))) or a rigid wall (κ = 1/(1 − ν²)); R* comes from the bodies.
+    pub fn new(series: &PronySeries, nu: f64, wall: bool) -> Result<Self> {
+        let arms = series.arms();
+        check_series(series.e_inf(), &arms, nu)?;
+        if arms.len() > DEM_MAX_ARMS {
+            return Err(Error::Invalid(format!(
+                "viscoelastic DEM contact: the series has {} Prony terms, at most {DEM_MAX_ARMS} \
+                 are supported (refit with fewer terms, e.g. `terms = 20`)",
+                arms.len()
+            )));
+        }
+        let mut e_pa = [0.0; DEM_MAX_ARMS];
+        let mut tau_s = [1.0; DEM_MAX_ARMS];
+        for (i, &(e, tau)) in arms.iter().enumerate() {
+            e_pa[i] = e;
+            tau_s[i] = tau;
+        }
+        let kappa = if wall {
+            1.0 / (1.0 - nu * nu)
+        } else {
+            1.0 / (2.0 * (1.0 - nu * nu))
+        };
+        Ok(Self {
+            e_inf_pa: series.e_inf(),
+            e0_pa: series.e0(),
+            arms: arms.len(),
+            e_pa,
+            tau_s,
+            kappa,
+            dt_s: f64::NAN,
+            decay: [0.0; DEM_MAX_ARMS],
+            gain: [0.0; DEM_MAX_ARMS],
+            gain_sum: 0.0,
+        })
+    }
+
+    /// Number of Prony arms.
+    pub fn arms(&self) -> usize {
+        self.arms
+    }
+
+    /// E_∞ + Σ gain_i at the prepared step (E_0 before one is fixed), Pa.
+    pub fn step_modulus_pa(&self) -> f64 {
+        if self.dt_s.is_nan() {
+            self.e0_pa
+        } else {
+            self.e_inf_pa + self.gain_sum
+        }
+    }
+
+    #[inline(always)]
+    fn run(&self, c: &PronyCoeffs, s: &mut PronyState, overlap_m: f64, dt_s: f64) -> ViscoStep {
+        let n = self.arms;
+        let (mut decay, mut gain) = ([0.0; DEM_MAX_ARMS], [0.0; DEM_MAX_ARMS]);
+        let (decay, gain, gain_sum) = if dt_s == self.dt_s {
+            (&self.decay, &self.gain, self.gain_sum)
+        } else {
+            // Another step than the prepared one: the same factors, computed now.
+            let g = arm_factors(
+                &self.e_pa[..n],
+                &self.tau_s[..n],
+                dt_s,
+                &mut decay[..n],
+                &mut gain[..n],
+            );
+            (&decay, &gain, g)
+        };
+        let f = StepFactors {
+            e_inf_pa: self.e_inf_pa,
+            e0_pa: self.e0_pa,
+            a_geom: c.a_geom,
+            decay: &decay[..n],
+            gain: &gain[..n],
+            gain_sum,
+        };
+        advance(&f, &mut s.h[..n], &mut s.scalars, overlap_m)
+    }
+}
+
+impl crate::contact::law::NormalLaw for PronyNormal {
+    type Coeffs = PronyCoeffs;
+    type State = PronyState;
+
+    fn coefficients(&self, bodies: &crate::contact::law::Bodies) -> PronyCoeffs {
+        let r_star = bodies.effective_radius();
+        PronyCoeffs {
+            a_geom: 4.0 / 3.0 * r_star.sqrt() * self.kappa,
+            r_star_m: r_star,
+        }
+    }
+
+    #[inline(always)]
+    fn step(
+        &self,
+        c: &PronyCoeffs,
+        s: &mut PronyState,
+        overlap_m: f64,
+        _overlap_rate_m_s: f64,
+        dt_s: f64,
+        dissipated: &mut crate::contact::law::Dissipation,
+    ) -> crate::contact::law::NormalStep {
+        let v = self.run(c, s, overlap_m, dt_s);
+        dissipated.normal_viscous_j += v.dissipated_j;
+        let stored_j = s
+            .booked
+            .book(overlap_m, v.force_n, s.scalars.energy_j, v.dissipated_j);
+        crate::contact::law::NormalStep {
+            force_n: v.force_n,
+            elastic_n: v.force_n,
+            damping_n: 0.0,
+            stored_j,
+            contact_radius_m: (c.r_star_m * s.scalars.delta_mat_m).sqrt(),
+        }
+    }
+
+    /// The last step at δ ≤ 0 (its work booked), then the memory is dropped.
+    fn separate(
+        &self,
+        c: &PronyCoeffs,
+        s: &mut PronyState,
+        overlap_m: f64,
+        dt_s: f64,
+        dissipated: &mut crate::contact::law::Dissipation,
+    ) -> f64 {
+        let v = self.run(c, s, overlap_m, dt_s);
+        dissipated.normal_viscous_j += v.dissipated_j;
+        let e = if s.booked.delta_prev.is_nan() {
+            0.0
+        } else {
+            s.booked
+                .book(overlap_m, 0.0, s.scalars.energy_j, v.dissipated_j)
+        };
+        self.apart(s);
+        e
+    }
+
+    #[inline(always)]
+    fn apart(&self, s: &mut PronyState) {
+        if s.scalars != PronyScalars::default() || s.booked.delta_prev != 0.0 {
+            *s = PronyState::default();
+            s.booked.delta_prev = 0.0;
+        }
+    }
+
+    fn stored_energy(&self, c: &PronyCoeffs, s: &PronyState, overlap_m: f64) -> f64 {
+        if overlap_m <= 0.0 {
+            return 0.0;
+        }
+        recoverable(self.e0_pa, self.e_inf_pa, c.a_geom, &s.scalars)
+    }
+
+    fn stiffness(&self, c: &PronyCoeffs, overlap_m: f64) -> f64 {
+        if overlap_m > 0.0 {
+            1.5 * c.a_geom * self.step_modulus_pa() * overlap_m.sqrt()
         } else {
             0.0
-        };
-        // Indentation at which the force would vanish (free recovery), from
-        // E_∞ψ + hist + K(ψ − ψ_old) = 0.
-        let k = self.e_inf_pa + self.gain_sum;
-        let psi_free = ((self.gain_sum * psi_old - hist) / k).max(0.0);
-        let touching = overlap_m > 0.0 && psi_trial >= psi_free;
-        let psi_new = psi_trial.max(psi_free);
-        let dpsi = psi_new - psi_old;
-        let mut sum_h = 0.0;
-        for i in 0..self.h.len() {
-            self.h[i] = self.decay[i] * self.h[i] + self.gain[i] * dpsi;
-            sum_h += self.h[i];
         }
-        self.sum_h = sum_h;
-        self.psi = psi_new;
-        self.delta_mat_m = if touching {
-            overlap_m
-        } else {
-            (psi_new * psi_new).cbrt()
-        };
-        let f = (self.a_geom * (self.e_inf_pa * psi_new + sum_h)).max(0.0);
-        let f = if touching { f } else { 0.0 };
-        self.force_n = f;
-        let work = 0.5 * (f0 + f) * (overlap_m - self.delta_geo_m);
-        self.delta_geo_m = overlap_m;
-        let u1 = self.recoverable_energy();
-        self.energy_j = u1;
-        ViscoStep {
-            force_n: f,
-            touching,
-            work_j: work,
-            dissipated_j: work - (u1 - u0),
+    }
+
+    fn damping(&self, _c: &PronyCoeffs, _overlap_m: f64) -> f64 {
+        0.0
+    }
+
+    fn contact_radius(&self, c: &PronyCoeffs, overlap_m: f64) -> f64 {
+        (c.r_star_m * overlap_m.max(0.0)).sqrt()
+    }
+
+    /// Fully relaxed at δ: every arm's memory zero, the force A E_∞ δ^{3/2} (a bed at rest).
+    fn settled(&self, c: &PronyCoeffs, overlap_m: f64) -> PronyState {
+        let mut s = PronyState::default();
+        if overlap_m > 0.0 {
+            let psi = overlap_m * overlap_m.sqrt();
+            s.scalars = PronyScalars {
+                psi,
+                delta_mat_m: overlap_m,
+                delta_geo_m: overlap_m,
+                force_n: c.a_geom * self.e_inf_pa * psi,
+                energy_j: 0.0,
+                sum_h: 0.0,
+            };
+            s.scalars.energy_j = recoverable(self.e0_pa, self.e_inf_pa, c.a_geom, &s.scalars);
+        }
+        s
+    }
+
+    fn prepare(&mut self, dt_s: f64) {
+        if dt_s.is_finite() && dt_s > 0.0 && dt_s != self.dt_s {
+            let n = self.arms;
+            self.gain_sum = arm_factors(
+                &self.e_pa[..n],
+                &self.tau_s[..n],
+                dt_s,
+                &mut self.decay[..n],
+                &mut self.gain[..n],
+            );
+            self.dt_s = dt_s;
         }
     }
 }
+
+/// The Prony-series viscoelastic Hertz normal part × the Mindlin tangential spring.
+pub type PronyHertzLaw =
+    crate::contact::law::Composite<PronyNormal, crate::contact::hertz_mindlin::MindlinCoulomb>;
 
 #[cfg(test)]
 mod tests {

@@ -347,6 +347,7 @@ impl Stiffness {
         let normal = NormalStep {
             force_n: kn * delta,
             elastic_n: kn * delta,
+            contact_radius_m: law.normal().contact_radius(cn, delta),
             ..Default::default()
         };
         let (ks, c_s) = if law.tangential().active() {
@@ -864,12 +865,20 @@ impl<L: ContactLaw> World<L> {
             mass: spec.masses,
         };
         w.rebuild_neighbours();
-        // Eq 6-17 on the bodies as built (their contacts now, or one contact each).
+        // Eq 6-17 on the bodies as built (their contacts now, or one contact each). A law
+        // caching per-step factors is prepared for the step first (without a step, the
+        // limit is taken unprepared — for a Prony law its glassy stiffness, the stiffest).
         match spec.time_step_s {
-            Some(_) => w.recheck_time_step()?,
+            Some(dt) => {
+                w.pp.prepare(dt);
+                w.pw.prepare(dt);
+                w.recheck_time_step()?
+            }
             None => {
                 w.recheck_time_step()?; // a NaN step is never refused
                 w.dt = w.limit.map_or(1e-5, |l| l.default_step_s());
+                w.pp.prepare(w.dt);
+                w.pw.prepare(w.dt);
             }
         }
         Ok(w)
@@ -1158,6 +1167,45 @@ impl<L: ContactLaw> World<L> {
         self.pairs = Some(pairs);
         self.ref_pos.clone_from(&self.pos);
         self.ref_radius.clone_from(&self.radius);
+    }
+
+    /// Give every contact touching now its law's settled state at its overlap
+    /// ([`NormalLaw::settled`]: a hereditary law fully relaxed there), with its normal and
+    /// touching flag set and a relaxed tangential state: a world under one law built on a
+    /// bed packed under another (the geometry is kept, the other law's memory is not).
+    pub fn settle_contacts(&mut self) {
+        let (pp, pw) = (self.pp, self.pw);
+        if let Some(pairs) = self.pairs.as_mut() {
+            for p in pairs.iter_mut() {
+                let (a, b) = (p.i as usize, p.j as usize);
+                let d = self.pos[b] - self.pos[a];
+                let dist = d.norm();
+                let delta = self.radius[a] + self.radius[b] - dist;
+                p.tangential = Default::default();
+                if delta > 0.0 && dist > 0.0 {
+                    p.normal = pp.normal().settled(&p.coeffs.0, delta);
+                    p.n = d / dist;
+                    p.touching = true;
+                } else {
+                    p.normal = Default::default();
+                    p.touching = false;
+                }
+            }
+        }
+        let nw = self.walls.len();
+        for i in 0..self.pos.len() {
+            let rel = self.pos[i] - self.box_x;
+            for (w, wall) in self.walls.iter().enumerate() {
+                let delta = self.radius[i] - (wall.normal.dot(&rel) - wall.offset);
+                let c = &mut self.wall_contacts[i * nw + w];
+                c.tangential = Default::default();
+                c.normal = if delta > 0.0 {
+                    pw.normal().settled(&self.wall_coeffs[i].0, delta)
+                } else {
+                    Default::default()
+                };
+            }
+        }
     }
 
     /// Restore contact history (e.g. from a checkpoint) for pairs that are in the list.

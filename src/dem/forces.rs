@@ -193,7 +193,7 @@ pub(crate) fn pair_forces<L: ContactLaw>(
                 } else {
                     p.tangential = Default::default();
                 }
-                s.spring_n += nlaw.separate(cn, &mut p.normal, rsum - dist);
+                s.spring_n += nlaw.separate(cn, &mut p.normal, rsum - dist, dt, &mut s.known);
             }
             nlaw.apart(&mut p.normal);
             if dist2.is_nan() {
@@ -311,7 +311,7 @@ pub(crate) fn wall_forces<L: ContactLaw>(
                     } else {
                         c.tangential = Default::default();
                     }
-                    s.spring_n += nlaw.separate(cn, &mut c.normal, delta);
+                    s.spring_n += nlaw.separate(cn, &mut c.normal, delta, dt, &mut s.known);
                 }
                 nlaw.apart(&mut c.normal);
                 continue;

@@ -2,11 +2,12 @@
 //! for ParaView) and contact statistics (coordination number, sliding fraction).
 
 use super::engine::World;
+use crate::contact::ContactLaw;
 use crate::error::Result;
 use std::path::Path;
 
 /// Write a CSV snapshot: id, position, velocity, spin, radius (box frame not applied).
-pub fn write_snapshot_csv(world: &World, path: &Path) -> Result<()> {
+pub fn write_snapshot_csv<L: ContactLaw>(world: &World<L>, path: &Path) -> Result<()> {
     crate::io::write_atomic_with(path, |w| {
         writeln!(
             w,
@@ -26,7 +27,7 @@ pub fn write_snapshot_csv(world: &World, path: &Path) -> Result<()> {
 
 /// Write a legacy-VTK polydata snapshot (points with radius and velocity), for ParaView's
 /// "Glyph" filter.
-pub fn write_snapshot_vtk(world: &World, path: &Path) -> Result<()> {
+pub fn write_snapshot_vtk<L: ContactLaw>(world: &World<L>, path: &Path) -> Result<()> {
     crate::io::write_atomic_with(path, |w| {
         let n = world.len();
         writeln!(w, "# vtk DataFile Version 3.0")?;
@@ -71,7 +72,7 @@ pub struct ContactStats {
 
 impl ContactStats {
     /// Add the last step of `world`.
-    pub fn sample(&mut self, world: &World) {
+    pub fn sample<L: ContactLaw>(&mut self, world: &World<L>) {
         let s = world.stats;
         self.samples += 1;
         self.coordination_sum += s.coordination_number(world.len());

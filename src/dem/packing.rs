@@ -956,6 +956,41 @@ impl Bed {
         Ok(())
     }
 
+    /// A world holding this bed under contact laws `pp`, `pw` (any [`ContactLaw`]), in a box
+    /// with `walls`: positions, velocities and spins restored, every touching contact given
+    /// its law's settled state ([`World::settle_contacts`]; the linear law's shear history
+    /// is not carried into another law).
+    pub fn world_with<L: crate::contact::ContactLaw>(
+        &self,
+        pp: L,
+        pw: L,
+        walls: Vec<Wall>,
+        escape: Vec<Wall>,
+        time_step_s: Option<f64>,
+    ) -> Result<World<L>> {
+        let n = self.positions.len();
+        let mut w = World::build(Setup {
+            positions: self.positions.clone(),
+            radii: vec![self.spec.radius_m; n],
+            masses: vec![self.spec.mass_kg; n],
+            walls,
+            escape,
+            pp,
+            pw,
+            shear_rotation: self.spec.options.shear_rotation,
+            gravity: V3::from(self.spec.gravity_m_s2),
+            time_step_s,
+            phase: "shaking",
+        })?;
+        if w.has_rotation() {
+            w.omega.clone_from(&self.omegas);
+        }
+        w.vel.clone_from(&self.velocities);
+        w.settle_contacts();
+        w.reset_ledger();
+        Ok(w)
+    }
+
     /// A world holding this bed in a box with `walls` (the open box's five walls first, then
     /// an optional lid), restoring velocities, spins and contact history.
     pub fn world(

@@ -15,6 +15,53 @@ pub fn load(doc: &SceneDoc) -> Result<ContainerScene> {
     if let Some(cp) = s.contact_properties.as_mut() {
         cp.resolved = Some(contact_material(doc, cp)?);
     }
+    if let Some(cl) = s.contact_law.as_mut() {
+        let nu = cl.poisson_ratio;
+        if !(nu > -1.0 && nu < 0.5) {
+            return Err(doc.locate(
+                InputError::key(
+                    "contact_law.poisson_ratio",
+                    format!("must lie in (−1, 0.5), got {nu}"),
+                )
+                .into(),
+            ));
+        }
+        if let Some(f) = cl
+            .reference_frequency_hz
+            .filter(|f| !(f.is_finite() && *f > 0.0))
+        {
+            return Err(doc.locate(
+                InputError::key(
+                    "contact_law.reference_frequency_hz",
+                    format!("must be a positive frequency, got {f}"),
+                )
+                .into(),
+            ));
+        }
+        let kind = cl.kind;
+        match (&cl.material, kind) {
+            (Some(m), _) => {
+                cl.resolved = Some(build_material(doc, "contact_law.material", m)?);
+                if kind == crate::rig::container::contact_law::LawKind::PronyHertz {
+                    // The Prony law needs a series (a constant or tabulated material has none).
+                    if let Some(r) = &cl.resolved {
+                        r.0.prony_series("contact_law.material")
+                            .map_err(|e| doc.locate(e))?;
+                    }
+                }
+            }
+            (None, crate::rig::container::contact_law::LawKind::Linear) => {}
+            (None, k) => {
+                return Err(doc.locate(
+                    InputError::key(
+                        "contact_law.material",
+                        format!("a {} contact law needs [contact_law.material]", k.name()),
+                    )
+                    .into(),
+                ))
+            }
+        }
+    }
     s.packing.bed_dir = doc.resolve(&s.packing.bed_dir);
     if let Some(d) = s.packing.cache_dir.as_mut() {
         *d = doc.resolve(&*d);
@@ -41,8 +88,13 @@ fn contact_material(doc: &SceneDoc, cp: &ContactPropertiesSpec) -> Result<Resolv
             .into(),
         ));
     }
+    build_material(doc, section, &cp.material)
+}
+
+/// Build a material section (a [`MaterialSpec`] table) at dotted key `section`.
+fn build_material(doc: &SceneDoc, section: &str, table: &toml::Table) -> Result<ResolvedMaterial> {
     let spec: MaterialSpec =
-        toml::Value::Table(cp.material.clone())
+        toml::Value::Table(table.clone())
             .try_into()
             .map_err(|e: toml::de::Error| {
                 doc.locate(InputError::key(section, e.message().to_string()).into())

@@ -19,6 +19,10 @@ pub struct Axis {
     pub values: Vec<f64>,
     /// Whether the values were spaced logarithmically (figures then use a log axis).
     pub log: bool,
+    /// For a key whose scene value is a word (`contact_law.kind`): the words, value i
+    /// standing for `labels[i]` (the table keeps the index, figures and the scene the word).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub labels: Vec<String>,
 }
 
 impl Axis {
@@ -65,6 +69,7 @@ impl Axis {
             key: key.to_string(),
             values,
             log,
+            labels: Vec::new(),
         })
     }
 
@@ -87,7 +92,28 @@ impl Axis {
             key: key.to_string(),
             values,
             log,
+            labels: Vec::new(),
         })
+    }
+
+    /// An axis over words (`labels`), as values 0, 1, …: each point sets the key to its word.
+    pub fn labelled(key: &str, labels: Vec<String>) -> Result<Axis> {
+        if labels.is_empty() {
+            return Err(Error::Invalid(format!("--vary {key}: no labels")));
+        }
+        if let Some(l) = labels.iter().find(|l| l.trim().is_empty()) {
+            return Err(Error::Invalid(format!("--vary {key}: empty label '{l}'")));
+        }
+        let mut axis = Axis::list(key, (0..labels.len()).map(|i| i as f64).collect(), false)?;
+        axis.labels = labels;
+        Ok(axis)
+    }
+
+    /// The word value `v` stands for on a labelled axis.
+    pub fn label(&self, v: f64) -> Option<&str> {
+        (v >= 0.0 && v.fract() == 0.0)
+            .then(|| self.labels.get(v as usize).map(String::as_str))
+            .flatten()
     }
 
     /// Parse a command-line axis: `key=start:stop:n`, `key=start:stop:n:log`, or a list

@@ -246,8 +246,11 @@ pub fn draw(
                                 let label = axes[1..]
                                     .iter()
                                     .zip(&r.values[1..])
-                                    .map(|(a, v)| {
-                                        format!("{} = {}", a.key, crate::report::fmt_num(*v))
+                                    .map(|(a, v)| match a.label(*v) {
+                                        Some(w) => format!("{} = {w}", a.key),
+                                        None => {
+                                            format!("{} = {}", a.key, crate::report::fmt_num(*v))
+                                        }
                                     })
                                     .collect::<Vec<_>>()
                                     .join(", ");

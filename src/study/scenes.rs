@@ -27,6 +27,8 @@ pub trait SceneDocument: Clone + Send + Sync {
 #[derive(Debug, Clone)]
 pub struct SceneExperiment<D: SceneDocument> {
     base: D,
+    /// Keys varied over words ([`crate::study::design::Axis::labels`]) and their words.
+    labels: Vec<(String, Vec<String>)>,
 }
 
 impl<D: SceneDocument> SceneExperiment<D> {
@@ -40,7 +42,50 @@ impl<D: SceneDocument> SceneExperiment<D> {
             }
             doc.set_value(k, v)?;
         }
-        Ok(Self { base: doc })
+        Ok(Self {
+            base: doc,
+            labels: Vec::new(),
+        })
+    }
+
+    /// Take the words of the design's labelled axes: a point's value i at such a key sets
+    /// the word `labels[i]`.
+    pub fn with_labels(mut self, axes: &[crate::study::design::Axis]) -> Self {
+        self.labels = axes
+            .iter()
+            .filter(|a| !a.labels.is_empty())
+            .map(|a| (a.key.clone(), a.labels.clone()))
+            .collect();
+        self
+    }
+
+    fn words(&self, key: &str) -> Option<&[String]> {
+        self.labels
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, w)| w.as_slice())
+    }
+
+    /// The TOML text a point's value `v` at `key` sets.
+    fn text(&self, key: &str, current: &toml::Value, v: f64) -> Result<String> {
+        match self.words(key) {
+            Some(words) => {
+                let i = (v >= 0.0 && v.fract() == 0.0)
+                    .then_some(v as usize)
+                    .filter(|i| *i < words.len())
+                    .ok_or_else(|| {
+                        Error::Invalid(format!("{key} = {v}: not the index of one of its words"))
+                    })?;
+                if !matches!(current, toml::Value::String(_)) {
+                    return Err(Error::Invalid(format!(
+                        "{key} is not a word in the scene (it is {}), so it cannot take labels",
+                        current.type_str()
+                    )));
+                }
+                Ok(toml::Value::String(words[i].clone()).to_string())
+            }
+            None => toml_number(key, current, v),
+        }
     }
 
     /// The document every point starts from.
@@ -93,7 +138,7 @@ impl<D: SceneDocument> Experiment for SceneExperiment<D> {
                 .base
                 .value(k)
                 .ok_or_else(|| Error::Invalid(format!("the scene has no key '{k}' to vary")))?;
-            toml_number(k, &v, 1.0)?;
+            self.text(k, &v, 0.0)?;
         }
         Ok(())
     }
@@ -104,7 +149,7 @@ impl<D: SceneDocument> Experiment for SceneExperiment<D> {
             let current = doc
                 .value(k)
                 .ok_or_else(|| Error::Invalid(format!("the scene has no key '{k}' to vary")))?;
-            let text = toml_number(k, &current, *v)?;
+            let text = self.text(k, &current, *v)?;
             doc.set_value(k, &text)?;
         }
         Ok(doc
@@ -183,6 +228,41 @@ mod tests {
                 .parse()
                 .unwrap(),
         )
+    }
+
+    #[test]
+    fn labelled_axes_set_words() {
+        // An axis over words: value i sets the i-th word as a TOML string; an index out of
+        // range, a fractional index and a numeric key are clear errors; without labels the
+        // word key still cannot vary.
+        let axis = crate::study::design::Axis::labelled(
+            "shaking.direction",
+            vec!["vertical".into(), "horizontal".into()],
+        )
+        .unwrap();
+        assert_eq!(axis.values, vec![0.0, 1.0]);
+        assert_eq!(axis.label(1.0), Some("horizontal"));
+        assert_eq!(axis.label(2.0), None);
+        let plain = SceneExperiment::new(doc(), &[]).unwrap();
+        assert!(plain.check_keys(&["shaking.direction".into()]).is_err());
+        let e = SceneExperiment::new(doc(), &[])
+            .unwrap()
+            .with_labels(std::slice::from_ref(&axis));
+        e.check_keys(&["shaking.direction".into()]).unwrap();
+        let cur = e.base().value("shaking.direction").unwrap();
+        assert_eq!(
+            e.text("shaking.direction", &cur, 1.0).unwrap(),
+            "\"horizontal\""
+        );
+        for bad in [2.0, 0.5, -1.0] {
+            assert!(e.text("shaking.direction", &cur, bad).is_err(), "{bad}");
+        }
+        let num = SceneExperiment::new(doc(), &[]).unwrap().with_labels(&[
+            crate::study::design::Axis::labelled("particles.count", vec!["a".into()]).unwrap(),
+        ]);
+        let cur = num.base().value("particles.count").unwrap();
+        assert!(num.text("particles.count", &cur, 0.0).is_err());
+        assert!(crate::study::design::Axis::labelled("k", vec![]).is_err());
     }
 
     #[test]

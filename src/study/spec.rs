@@ -20,6 +20,9 @@
 //! [[vary]]                                      # … or a list
 //! key = "particle_particle.normal_damping_ratio"
 //! values = [0.025, 0.2]
+//! [[vary]]                                      # … or words, for a key set to a word
+//! key = "contact_law.kind"
+//! labels = ["linear", "hertz_mindlin"]
 //!
 //! [sensitivity]                                 # instead of [[vary]]
 //! samples = 600
@@ -94,6 +97,7 @@ struct VaryEntry {
     to: Option<f64>,
     points: Option<usize>,
     values: Option<Vec<f64>>,
+    labels: Option<Vec<String>>,
     #[serde(default)]
     log: bool,
 }
@@ -237,14 +241,21 @@ impl Study {
                 for (i, v) in f.vary.iter().enumerate() {
                     let field = format!("vary[{}]", i + 1);
                     let axis = match (&v.values, v.from, v.to, v.points) {
-                        (Some(vals), None, None, None) => Axis::list(&v.key, vals.clone(), v.log),
-                        (None, Some(a), Some(b), Some(n)) => Axis::range(&v.key, a, b, n, v.log),
+                        _ if v.labels.is_some() && v.values.is_none() && v.from.is_none() => {
+                            Axis::labelled(&v.key, v.labels.clone().unwrap_or_default())
+                        }
+                        (Some(vals), None, None, None) if v.labels.is_none() => {
+                            Axis::list(&v.key, vals.clone(), v.log)
+                        }
+                        (None, Some(a), Some(b), Some(n)) if v.labels.is_none() => {
+                            Axis::range(&v.key, a, b, n, v.log)
+                        }
                         _ => {
                             return Err(err(
                                 field,
                                 format!(
-                                    "axis '{}': give either `values = [...]` or all of \
-                                     `from`, `to`, `points`",
+                                    "axis '{}': give one of `values = [...]`, all of \
+                                     `from`, `to`, `points`, or `labels = [\"word\", ...]`",
                                     v.key
                                 ),
                             ))

@@ -60,7 +60,7 @@ impl BedSampler {
     }
 
     /// Add the world's state after its last step.
-    pub fn sample(&mut self, w: &World) {
+    pub fn sample<L: crate::contact::ContactLaw>(&mut self, w: &World<L>) {
         let n = w.len();
         if n == 0 {
             return;

@@ -34,6 +34,7 @@
 //! [`result`] (the typed result) and [`report`] (its table).
 
 pub mod bed_stats;
+pub mod contact_law;
 pub mod contact_props;
 mod drive;
 pub mod report;

@@ -13,6 +13,29 @@ pub fn report(res: &ContainerResult) -> Report {
         .map(|p| p.time_step_s)
         .unwrap_or(f64::NAN);
     r.row("time step", dt, "s");
+    if let Some(l) = res.points.first().and_then(|p| p.contact_law) {
+        let what = match l.kind {
+            "prony_hertz" => format!(
+                "Prony-series viscoelastic Hertz normal ({} terms, E_∞ = {:.4e} Pa) × Mindlin tangential",
+                l.prony_terms.unwrap_or(0),
+                l.relaxed_modulus_pa.unwrap_or(f64::NAN)
+            ),
+            _ => "Hertz normal × Mindlin tangential, dashpots ζ = η/2 (eq 6-27, 6-28)".to_string(),
+        };
+        r.row_text("contact law", what);
+        r.row_text(
+            "  grain",
+            format!(
+                "E' = {:.4e} Pa, η = {:.4}, ν = {} at {} Hz; ζ_n = {:.4}, ζ_s = {:.4}",
+                l.storage_modulus_pa,
+                l.loss_factor,
+                l.poisson_ratio,
+                crate::report::fmt_num(l.material_frequency_hz),
+                l.normal_damping_ratio,
+                l.shear_damping_ratio
+            ),
+        );
+    }
     r.row_text("box", res.lid.clone());
     r.row("box mass", res.box_mass_kg, "kg");
     r.row_text(

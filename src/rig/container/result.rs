@@ -124,6 +124,10 @@ pub struct PointResult {
     /// The contact properties the point ran with, when the scene takes them from a
     /// material model (`[contact_properties]`).
     pub contact_properties: Option<super::contact_props::KvPoint>,
+    /// The Hertz–Mindlin or Prony–Hertz contacts this point ran with (`[contact_law]`;
+    /// absent for the linear law).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_law: Option<super::contact_law::LawPoint>,
     /// The same point at half the time step (with `--halve-dt`): the time-step error
     /// estimate.
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -4,10 +4,12 @@
 //! the analysers ([`crate::signal::energy`] on the ledger, [`crate::signal::power`] on the
 //! traces), and the optional outputs.
 
+use super::contact_law::Laws;
 use super::drive::{empty_run, instrument, Drive};
 use super::result::{BedCompaction, ContainerResult, HalvedPoint, PointResult};
 use super::spec::{packing_spec, points, ContainerScene, DriveMode, Lid, ShakePoint};
-use crate::dem::engine::Wall;
+use crate::contact::ContactLaw;
+use crate::dem::engine::{Wall, World};
 use crate::dem::ledger::Ledger;
 use crate::dem::motion::{Motion, Sinusoid};
 use crate::dem::output::{self, ContactStats};
@@ -108,7 +110,46 @@ pub fn run_point(
     let dir = s.shaking.direction.vector().map_err(Error::Invalid)?;
     let dt_req = o.time_step_s.or(s.time_step_s);
     let (bed, kv) = super::contact_props::shaking_bed(s, &prep.bed, p.frequency_hz)?;
-    let mut world = bed.world(prep.walls.clone(), prep.escape.clone(), dt_req)?;
+    let laws = match &s.contact_law {
+        Some(spec) => super::contact_law::laws_at(
+            spec,
+            &bed.spec.pp,
+            &bed.spec.pw,
+            s.contact_model.normal_tension,
+            p.frequency_hz,
+        )?,
+        None => None,
+    };
+    let (walls, escape) = (prep.walls.clone(), prep.escape.clone());
+    match laws {
+        None => {
+            let world = bed.world(walls, escape, dt_req)?;
+            shake(s, prep, p, o, sw, dir, world, kv, None)
+        }
+        Some((Laws::HertzMindlin(pp, pw), lp)) => {
+            let world = bed.world_with(pp, pw, walls, escape, dt_req)?;
+            shake(s, prep, p, o, sw, dir, world, kv, Some(lp))
+        }
+        Some((Laws::PronyHertz(l), lp)) => {
+            let world = bed.world_with(l.0, l.1, walls, escape, dt_req)?;
+            shake(s, prep, p, o, sw, dir, world, kv, Some(lp))
+        }
+    }
+}
+
+/// Shake one operating point's world (under any contact law) and analyse it.
+#[allow(clippy::too_many_arguments)]
+fn shake<L: ContactLaw>(
+    s: &ContainerScene,
+    prep: &Prepared,
+    p: &ShakePoint,
+    o: &PointOptions,
+    sw: Stopwatch,
+    dir: V3,
+    mut world: World<L>,
+    kv: Option<super::contact_props::KvPoint>,
+    contact_law: Option<super::contact_law::LawPoint>,
+) -> Result<PointResult> {
     let dt = world.dt;
     // eq 6-17 on the settled bed's contacts at the start of shaking (what the step is
     // measured against in a work–precision study)
@@ -403,6 +444,7 @@ pub fn run_point(
         reference_friction_fraction: p.reference_friction_fraction,
         halved_dt: None,
         contact_properties: kv,
+        contact_law,
         phase_statistics: bed_stats.and_then(|b| b.finish()),
         steady,
         files_written,

@@ -445,6 +445,10 @@ pub struct ContainerScene {
     /// fixed values above (optional; [`super::contact_props`]).
     #[serde(default)]
     pub contact_properties: Option<super::contact_props::ContactPropertiesSpec>,
+    /// The contact law the bed is shaken with (optional; default the linear law of the
+    /// pair sections; [`super::contact_law`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact_law: Option<super::contact_law::ContactLawSpec>,
     /// A factor on every shaking contact's normal and shear stiffness (both pair types),
     /// damping ratios kept, so the contacts' loss factor is the same at every level: the
     /// particle-stiffness axis of Figure 7.10 as one key. The bed is still packed with the
@@ -510,6 +514,7 @@ impl ContainerScene {
             output: None,
             reference: None,
             contact_properties: None,
+            contact_law: None,
             contact_stiffness_scale: None,
         }
     }

@@ -1,0 +1,263 @@
+//! The DEM under the contact laws beyond the thesis's linear springs: Hertz–Mindlin and the
+//! Prony-series viscoelastic Hertz contact ([`grainrig::contact::hertz_mindlin`],
+//! [`grainrig::contact::viscoelastic::PronyNormal`]), against analytic impacts, against the
+//! drop-test rig's own integration of the same series, and the energy ledger on a shaken
+//! bed. Small beds and short runs only.
+
+use grainrig::contact::{Composite, Grain, PronyHertzLaw, PronyNormal, TensionMode};
+use grainrig::dem::engine::{Setup, Wall, World};
+use grainrig::dem::motion::{AtRest, Sinusoid};
+use grainrig::dem::packing::{self, box_walls, escape_planes, PackingSpec};
+use grainrig::dem::params::ShearRotation;
+use grainrig::material::prony::PronySeries;
+use grainrig::rig::drop::Drop;
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+const R: f64 = 0.00755;
+const M: f64 = 0.00211;
+
+/// The Table 3.1 series at 20 °C with the E_0 the bundled drop scenes use.
+fn table_3_1() -> PronySeries {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/material/prony_table_3_1_20c.csv");
+    let terms = grainrig::material::import::read_relative_terms(&path).unwrap();
+    PronySeries::new(3.3025169664537544e9, terms).unwrap()
+}
+
+fn grain(e: f64, zeta: f64) -> Grain {
+    Grain {
+        youngs_modulus_pa: e,
+        poisson_ratio: 0.4,
+        normal_damping_ratio: zeta,
+        shear_damping_ratio: zeta,
+    }
+}
+
+fn one_sphere_on_floor<L: grainrig::contact::ContactLaw>(law_wall: L, dt: f64, g: f64) -> World<L> {
+    World::build(Setup {
+        positions: vec![V3::new(0.0, 0.0, R + 1e-5)],
+        radii: vec![R],
+        masses: vec![M],
+        walls: vec![Wall {
+            normal: V3::z(),
+            offset: 0.0,
+        }],
+        escape: vec![],
+        pp: law_wall,
+        pw: law_wall,
+        shear_rotation: ShearRotation::Rotate,
+        gravity: V3::new(0.0, 0.0, -g),
+        time_step_s: Some(dt),
+        phase: "shaking",
+    })
+    .unwrap()
+}
+
+/// An elastic Hertz sphere–wall impact without gravity: rebound speed equal to the impact
+/// speed, peak overlap δ_max = (15 m v²/(16 E*√R))^{2/5} and contact duration
+/// t_c = 2.9432 δ_max/v (analytic, Johnson, Contact Mechanics, eq 11.23–11.24), with the
+/// energy ledger closed.
+#[test]
+fn elastic_hertz_impact_matches_analytic() {
+    let g = grain(4.0e6, 0.0);
+    let law = g.hertz_mindlin(true, 0.0, TensionMode::Clamp);
+    let v0 = 0.3;
+    let dt = 2e-7;
+    let mut w = one_sphere_on_floor(law, dt, 0.0);
+    w.vel[0] = V3::new(0.0, 0.0, -v0);
+    w.reset_ledger();
+    let (mut touching_steps, mut max_overlap) = (0u64, 0.0f64);
+    for _ in 0..60_000 {
+        w.step(&mut grainrig::dem::engine::Prescribed(&AtRest))
+            .unwrap();
+        let d = R - w.pos[0].z;
+        if d > 0.0 {
+            touching_steps += 1;
+            max_overlap = max_overlap.max(d);
+        }
+    }
+    let e_star = 4.0e6 / (1.0 - 0.16);
+    let d_max = (15.0 * M * v0 * v0 / (16.0 * e_star * R.sqrt())).powf(0.4);
+    let t_c = 2.9432 * d_max / v0;
+    let t_sim = touching_steps as f64 * dt;
+    println!(
+        "Hertz impact: e = {:.6}, δ_max {max_overlap:.5e} m (analytic {d_max:.5e}), \
+         t_c {t_sim:.5e} s (analytic {t_c:.5e}), closure residual {:.2e} J",
+        w.vel[0].z / v0,
+        w.ledger.residual_j()
+    );
+    assert!(
+        (w.vel[0].z / v0 - 1.0).abs() < 1e-4,
+        "e = {}",
+        w.vel[0].z / v0
+    );
+    assert!((max_overlap / d_max - 1.0).abs() < 1e-3);
+    assert!((t_sim / t_c - 1.0).abs() < 2e-3, "{t_sim} vs {t_c}");
+    assert!(w.ledger.residual_j().abs() < 1e-6 * 0.5 * M * v0 * v0);
+}
+
+/// The Prony contact in the DEM and in the drop-test rig integrate the same series with
+/// two different drivers (the engine's leapfrog over a wall contact; the rig's own
+/// leapfrog of one sphere, [`Drop::simulate`]): at 2.036 m/s on the Table 3.1 series
+/// (Table 5.2 row 2, no gravity in both) their rebound speeds agree, and the DEM's ledger
+/// books the lost kinetic energy as normal viscous work.
+#[test]
+fn prony_contact_in_the_dem_rebounds_as_the_drop_rig() {
+    let series = table_3_1();
+    let v0 = 2.036;
+    let dt = 1e-7;
+    let rig = Drop {
+        radius_m: R,
+        mass_kg: M,
+        poisson_ratio: 0.4,
+        series: series.clone(),
+        impact_velocity_m_s: v0,
+        gravity_m_s2: 0.0,
+        observe_before_s: 1e-5,
+        observe_after_s: 1e-4,
+    }
+    .simulate(dt)
+    .unwrap();
+    let law: PronyHertzLaw = Composite {
+        normal: PronyNormal::new(&series, 0.4, true).unwrap(),
+        tangential: grain(4.0e6, 0.0).mindlin(true, 0.0),
+    };
+    let mut w = one_sphere_on_floor(law, dt, 0.0);
+    // Start at first touch, as the rig's impact speed is defined.
+    w.pos[0].z = R;
+    w.vel[0] = V3::new(0.0, 0.0, -v0);
+    w.reset_ledger();
+    w.run_prescribed(&AtRest, 40_000).unwrap();
+    let v1 = w.vel[0].z;
+    let ke = |v: f64| 0.5 * M * v * v;
+    let lost = ke(v0) - ke(v1);
+    println!(
+        "Prony drop at {v0} m/s: DEM rebound {v1:.6} m/s, rig {:.6} m/s; DEM normal viscous \
+         {:.6e} J vs lost KE {lost:.6e} J; residual {:.2e} J",
+        rig.rebound_velocity_m_s,
+        w.ledger.viscous_normal_j,
+        w.ledger.residual_j()
+    );
+    assert!(v1 > 0.0 && w.pos[0].z > R, "the sphere left the wall");
+    assert!(
+        (v1 / rig.rebound_velocity_m_s - 1.0).abs() < 2e-3,
+        "DEM {v1} vs rig {}",
+        rig.rebound_velocity_m_s
+    );
+    assert!((w.ledger.viscous_normal_j / lost - 1.0).abs() < 1e-3);
+    assert!(w.ledger.residual_j().abs() < 1e-4 * lost);
+}
+
+fn small_bed() -> packing::Bed {
+    let mut s = PackingSpec::thesis(24, 5);
+    s.inner_size_m = [0.05, 0.05, 0.05];
+    s.growth_steps = 1000;
+    packing::pack(&s).unwrap()
+}
+
+/// Shake a small bed under `pp`, `pw` at 50 Hz, 1.6 g for `secs` and return the ledger.
+fn shake<L: grainrig::contact::ContactLaw>(
+    bed: &packing::Bed,
+    pp: L,
+    pw: L,
+    dt: f64,
+    secs: f64,
+    threads: usize,
+) -> World<L> {
+    let walls = box_walls(bed.spec.inner_size_m, None);
+    let esc = escape_planes(&walls, Some(0.1));
+    let mut w = bed.world_with(pp, pw, walls, esc, Some(dt)).unwrap();
+    w.threads = threads;
+    let m = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, V3::z());
+    use grainrig::dem::Motion;
+    w.set_box(m.displacement(0.0), m.displacement(-dt));
+    w.reset_ledger();
+    w.run_prescribed(&m, (secs / dt).round() as u64).unwrap();
+    w
+}
+
+/// On a shaken bed (24 spheres, 0.2 s at 50 Hz and 1.6 g, μ = 1) both laws keep the
+/// ledger closed below 1e-3 of the dissipated energy, and the closure shrinks when the
+/// step is halved (the staggered energies are consistent with the leapfrog).
+#[test]
+fn ledger_closes_under_hertz_mindlin_and_prony_hertz() {
+    let bed = small_bed();
+    let g = grain(4.0e6, 0.18);
+    let series = table_3_1();
+    let prony = |wall: bool| PronyHertzLaw {
+        normal: PronyNormal::new(&series, 0.4, wall).unwrap(),
+        tangential: g.mindlin(wall, 1.0),
+    };
+    for name in ["hertz_mindlin", "prony_hertz"] {
+        let mut closure = vec![];
+        for dt in [1e-5, 5e-6] {
+            let l = match name {
+                "hertz_mindlin" => {
+                    shake(
+                        &bed,
+                        g.hertz_mindlin(false, 1.0, TensionMode::Clamp),
+                        g.hertz_mindlin(true, 1.0, TensionMode::Clamp),
+                        dt,
+                        0.2,
+                        1,
+                    )
+                    .ledger
+                }
+                _ => shake(&bed, prony(false), prony(true), dt, 0.2, 1).ledger,
+            };
+            println!(
+                "{name}, dt = {dt:e} s: closure {:.3e} (dissipated {:.4e} J, friction {:.4e} J)",
+                l.relative_closure_error(),
+                l.dissipated_j(),
+                l.friction_j
+            );
+            assert!(l.dissipated_j() > 0.0 && l.viscous_normal_j > 0.0);
+            closure.push(l.relative_closure_error());
+        }
+        assert!(closure.iter().all(|c| *c < 1e-3), "{name}: {closure:?}");
+        assert!(closure[1] < closure[0], "{name}: {closure:?}");
+    }
+}
+
+fn scene_with(law: &str, material: &str) -> String {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let base = std::fs::read_to_string(root.join("rigs/container-vertical-50hz.toml")).unwrap();
+    let base = base.replace("bed_dir = \"beds\"", "bed_dir = \"rigs/beds\"");
+    format!("{base}\n[contact_law]\nkind = \"{law}\"\n{material}")
+}
+
+/// A law that needs a material, or a Prony series, names the key and the line.
+#[test]
+fn contact_law_inputs_are_checked() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join("scene.toml");
+    let run = |text: &str| {
+        let doc = grainrig::scene::SceneDoc::from_text(&path, text).unwrap();
+        grainrig::scene::run(&doc, &grainrig::scene::RunOptions::default())
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let e = run(&scene_with("hertz_mindlin", ""));
+    assert!(
+        e.contains("contact_law.material") && e.contains("needs"),
+        "{e}"
+    );
+    let e = run(&scene_with(
+        "prony_hertz",
+        "[contact_law.material]\nmodel = \"constant\"\nstorage_modulus_pa = 4e6\nloss_factor = 0.3\n",
+    ));
+    assert!(
+        e.contains("contact_law.material.model") && e.contains("Prony"),
+        "{e}"
+    );
+    let e = run(&scene_with("hertz_mindlin", "poisson_ratio = 0.7\n"));
+    assert!(
+        e.contains("contact_law.poisson_ratio") && e.contains("line"),
+        "{e}"
+    );
+    let e = run(&scene_with("hertzian", ""));
+    assert!(e.contains("contact_law") && e.contains("kind"), "{e}");
+}
