@@ -100,8 +100,33 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         // The world's own memory, in the box the runs use.
         let lid_z = matches!(s.box_.lid, Lid::Lowered).then_some(prep.bed.bed_top_m);
         let walls = packing::box_walls(s.box_.inner_size_m, lid_z);
-        let w = prep.bed.world(walls, Vec::new(), s.time_step_s)?;
-        heap.push((doc.stem(), w.heap_bytes(), w.len()));
+        // Under the scene's own contact law (a Prony contact's memory is its arms).
+        let laws = match &s.contact_law {
+            Some(spec) => container::contact_law::laws_at(
+                spec,
+                &prep.bed.spec.pp,
+                &prep.bed.spec.pw,
+                s.contact_model.normal_tension,
+                point.frequency_hz,
+            )?,
+            None => None,
+        };
+        let bed = &prep.bed;
+        let (bytes, n) = match laws {
+            None => {
+                let w = bed.world(walls, Vec::new(), s.time_step_s)?;
+                (w.heap_bytes(), w.len())
+            }
+            Some((container::contact_law::Laws::HertzMindlin(a, b), _)) => {
+                let w = bed.world_with(a, b, walls, Vec::new(), s.time_step_s)?;
+                (w.heap_bytes(), w.len())
+            }
+            Some((container::contact_law::Laws::PronyHertz(l), _)) => {
+                let w = bed.world_with(l.0, l.1, walls, Vec::new(), s.time_step_s)?;
+                (w.heap_bytes(), w.len())
+            }
+        };
+        heap.push((doc.stem(), bytes, n));
         let first = rows.len();
         for t in &threads {
             rows.push(Row {
