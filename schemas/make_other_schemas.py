@@ -80,6 +80,9 @@ def main():
             out("sweep", "rigs/studies/ishigami-sobol.toml", "--out-dir", str(tmp / "sobol")),
             out("sweep", "analytic:damper", "--vary", "acceleration_amplitude_g=0.5:6:4",
                 "--out-dir", str(tmp / "damper")),
+            # a study with [[thesis]] checks and a labelled axis (its points reused from out/
+            # when present: 18 DEM points, about 30 s otherwise)
+            out("sweep", "rigs/studies/contact-laws-power-vs-frequency.toml"),
         ],
         "stability": [out("stability", "--only", "drop")],
         "precision": [

@@ -89,6 +89,22 @@ fn check(kind: &str, args: &[&str], counts: &[&str]) {
     }
 }
 
+/// A scene shaken under the Prony contact law reports its law (`points.0.contact_law`).
+#[test]
+fn container_output_under_another_contact_law_matches_its_schema() {
+    check(
+        "container",
+        &[
+            "rigs/container-vertical-50hz-prony-hertz.toml",
+            "--set",
+            "shaking.duration_s=0.15",
+            "--set",
+            "shaking.transient_s=0.05",
+        ],
+        &["points.0.steps", "points.0.contact_law.prony_terms"],
+    );
+}
+
 #[test]
 fn container_output_matches_its_schema() {
     check(
