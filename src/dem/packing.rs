@@ -968,6 +968,21 @@ impl Bed {
         escape: Vec<Wall>,
         time_step_s: Option<f64>,
     ) -> Result<World<L>> {
+        let mut w = self.shell(pp, pw, walls, escape, time_step_s)?;
+        w.settle_contacts();
+        w.reset_ledger();
+        Ok(w)
+    }
+
+    /// The bed's bodies, velocities and spins in a world under `pp`, `pw` (contacts fresh).
+    fn shell<L: crate::contact::ContactLaw>(
+        &self,
+        pp: L,
+        pw: L,
+        walls: Vec<Wall>,
+        escape: Vec<Wall>,
+        time_step_s: Option<f64>,
+    ) -> Result<World<L>> {
         let n = self.positions.len();
         let mut w = World::build(Setup {
             positions: self.positions.clone(),
@@ -986,8 +1001,6 @@ impl Bed {
             w.omega.clone_from(&self.omegas);
         }
         w.vel.clone_from(&self.velocities);
-        w.settle_contacts();
-        w.reset_ledger();
         Ok(w)
     }
 
@@ -1000,22 +1013,9 @@ impl Bed {
         time_step_s: Option<f64>,
     ) -> Result<World> {
         let n = self.positions.len();
-        let mut w = World::new(WorldSpec {
-            positions: self.positions.clone(),
-            radii: vec![self.spec.radius_m; n],
-            masses: vec![self.spec.mass_kg; n],
-            walls,
-            escape,
-            pp: self.spec.pp,
-            pw: self.spec.pw,
-            options: self.spec.options,
-            gravity: V3::from(self.spec.gravity_m_s2),
-            time_step_s,
-        })?;
-        if w.has_rotation() {
-            w.omega.clone_from(&self.omegas);
-        }
-        w.vel.clone_from(&self.velocities);
+        let tension = self.spec.options.normal_tension;
+        let (pp, pw) = (self.spec.pp.law(tension), self.spec.pw.law(tension));
+        let mut w = self.shell(pp, pw, walls, escape, time_step_s)?;
         w.restore_pairs(&self.pairs);
         let nw_old = self.wall_fs.len().checked_div(n).unwrap_or(0);
         let nw = w.walls.len();
