@@ -61,7 +61,7 @@ fn prepared_bed_meets_its_criterion_and_does_not_creep() {
     for _ in 0..(0.3 / spec.time_step_s) as u64 {
         w.step(&mut rest).unwrap();
     }
-    let after = BedMetrics::of(&w.pos, spec.radius_m, spec.inner_size_m, &walls);
+    let after = BedMetrics::of(&w.pos, &spec.radii(), spec.inner_size_m, &walls);
     let creep = (after.bed_height_m - bed.metrics.bed_height_m).abs() / d;
     println!("creep over 0.3 s: {creep:.2e} d");
     assert!(creep < spec.compaction.height_tolerance, "{creep}");
@@ -92,7 +92,7 @@ fn metrics_of_a_cubic_stack() {
         }
     }
     let inner = [a as f64 * d, b as f64 * d, 0.05];
-    let m = BedMetrics::of(&pos, r, inner, &box_walls(inner, None));
+    let m = BedMetrics::of(&pos, &vec![r; pos.len()], inner, &box_walls(inner, None));
     let zbar = r + 0.5 * (n - 1) as f64 * s;
     assert!((m.mean_centre_height_m - zbar).abs() < 1e-15);
     assert!((m.bed_height_m - 2.0 * zbar).abs() < 1e-15);

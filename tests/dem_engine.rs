@@ -639,7 +639,8 @@ fn packing_step_refusal_names_the_phase() {
 #[test]
 fn table_7_1_bed_refuses_3e_minus_4() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rigs/beds");
-    // the open-box one (the shaker-lid scene ships its own 200-sphere bed)
+    // the open-box Table 7.1 one (the shaker-lid scene ships its own 200-sphere bed, the
+    // mixed and small-stiff scenes theirs)
     let bed: packing::Bed = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -651,7 +652,12 @@ fn table_7_1_bed_refuses_3e_minus_4() {
         .map(|p| {
             serde_json::from_str::<packing::Bed>(&std::fs::read_to_string(&p).unwrap()).unwrap()
         })
-        .find(|b| b.spec.lid_height_m.is_none())
+        .find(|b| {
+            b.spec.lid_height_m.is_none()
+                && b.spec.second.is_none()
+                && b.spec.radius_m == 0.5 * 0.0151
+                && b.spec.pp == PairParams::table_7_1_particle_particle()
+        })
         .expect("the shipped 200-sphere open-box bed");
     assert_eq!(bed.spec.pp, PairParams::table_7_1_particle_particle());
     assert_eq!(bed.spec.pw, PairParams::table_7_1_particle_wall());

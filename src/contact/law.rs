@@ -97,6 +97,10 @@ pub struct Bodies {
     pub mass_a_kg: f64,
     /// Mass of body b, kg.
     pub mass_b_kg: f64,
+    /// Species of body a (0 for a wall or a single-species bed; [`crate::contact::mixed`]).
+    pub species_a: u8,
+    /// Species of body b.
+    pub species_b: u8,
 }
 
 impl Bodies {
@@ -107,7 +111,15 @@ impl Bodies {
             radius_b_m,
             mass_a_kg,
             mass_b_kg,
+            species_a: 0,
+            species_b: 0,
         }
+    }
+    /// The same bodies with species `a` and `b`.
+    pub fn with_species(mut self, a: u8, b: u8) -> Self {
+        self.species_a = a;
+        self.species_b = b;
+        self
     }
     /// A sphere against a rigid planar wall.
     pub fn sphere_wall(radius_m: f64, mass_kg: f64) -> Self {

@@ -21,6 +21,7 @@
 //! - [`viscoelastic`]: the Prony-series Hertz contact of the drop test (section 5.4), a
 //!   hereditary integral (eq 3-1) with an exact exponential update per term; the same
 //!   update as a DEM normal law ([`viscoelastic::PronyNormal`]).
+//! - [`mixed`]: one law per species pair for beds of two species (sizes, materials).
 //! - [`hertz_mindlin`]: Hertz normal × Mindlin tangential contacts for the DEM (eq 5-4,
 //!   5-16 with a dashpot and Coulomb slip), with the grain's E and ν.
 //!
@@ -33,6 +34,7 @@ pub mod hertz_mindlin;
 pub mod law;
 pub mod linear;
 pub mod mindlin;
+pub mod mixed;
 pub mod specimen;
 pub mod viscoelastic;
 

@@ -421,14 +421,13 @@ pub fn critical_time_step(
     with_pairs: bool,
 ) -> f64 {
     let (pp, pw) = (pp.law(TensionMode::Clamp), pw.law(TensionMode::Clamp));
-    single_contact_limit(min_mass, min_radius, &pp, &pw, with_pairs, true)
+    single_contact_limit((min_mass, min_radius, 0), &pp, &pw, with_pairs, true)
         .map_or(f64::INFINITY, |l| l.critical_s)
 }
 
 /// The limit of one body with one contact of each type, taken one at a time.
 fn single_contact_limit<L: ContactLaw>(
-    m: f64,
-    r: f64,
+    (m, r, species): (f64, f64, u8),
     pp: &L,
     pw: &L,
     with_pairs: bool,
@@ -437,13 +436,13 @@ fn single_contact_limit<L: ContactLaw>(
     let mut best = None;
     if with_pairs {
         let mut s = Stiffness::ZERO;
-        let c = pp.coefficients(&Bodies::spheres(r, m, r, m));
+        let c = pp.coefficients(&Bodies::spheres(r, m, r, m).with_species(species, species));
         s.add(pp, &c, (m, r), 0.0, false);
         best = tighter(best, s.limit(m, None));
     }
     if with_walls {
         let mut s = Stiffness::ZERO;
-        let c = pw.coefficients(&Bodies::sphere_wall(r, m));
+        let c = pw.coefficients(&Bodies::sphere_wall(r, m).with_species(0, species));
         s.add(pw, &c, (m, r), 0.0, true);
         best = tighter(best, s.limit(m, None));
     }
@@ -488,6 +487,8 @@ pub struct World<L: ContactLaw = LinearLaw> {
     pub radius: Vec<f64>,
     /// Masses, kg.
     pub mass: Vec<f64>,
+    /// Species of each particle (all 0 unless [`World::set_species`]).
+    pub species: Vec<u8>,
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
     wall_coeffs: Vec<Coeffs<L>>,
@@ -860,6 +861,7 @@ impl<L: ContactLaw> World<L> {
             threads: default_threads(),
             domains: domain_starts(n),
             pair_starts: Vec::new(),
+            species: vec![0; n],
             pos: spec.positions,
             radius: spec.radii,
             mass: spec.masses,
@@ -901,7 +903,7 @@ impl<L: ContactLaw> World<L> {
             let (m, r) = (self.mass[i], self.radius[i]);
             tighter(
                 best,
-                single_contact_limit(m, r, &self.pp, &self.pw, n >= 2, walls),
+                single_contact_limit((m, r, self.species[i]), &self.pp, &self.pw, n >= 2, walls),
             )
         })
     }
@@ -1051,7 +1053,9 @@ impl<L: ContactLaw> World<L> {
         self.radius[i] = r;
         let m = self.mass[i];
         self.inv_inertia[i] = 1.0 / (0.4 * m * r * r);
-        self.wall_coeffs[i] = self.pw.coefficients(&Bodies::sphere_wall(r, m));
+        self.wall_coeffs[i] = self
+            .pw
+            .coefficients(&Bodies::sphere_wall(r, m).with_species(0, self.species[i]));
         self.single_dirty = true;
     }
 
@@ -1130,7 +1134,8 @@ impl<L: ContactLaw> World<L> {
                                     self.mass[i],
                                     self.radius[j],
                                     self.mass[j],
-                                );
+                                )
+                                .with_species(self.species[i], self.species[j]);
                                 pairs.push(Pair {
                                     i: i as u32,
                                     j: j as u32,
@@ -1167,6 +1172,37 @@ impl<L: ContactLaw> World<L> {
         self.pairs = Some(pairs);
         self.ref_pos.clone_from(&self.pos);
         self.ref_radius.clone_from(&self.radius);
+    }
+
+    /// Give the particles species (`species[i]` for particle i; [`crate::contact::mixed`]):
+    /// every contact's coefficients are rederived for its bodies' species, the contact
+    /// history kept, and the time step checked again against eq 6-17.
+    pub fn set_species(&mut self, species: Vec<u8>) -> Result<()> {
+        if species.len() != self.len() {
+            return Err(Error::Invalid(format!(
+                "{} species for {} particles",
+                species.len(),
+                self.len()
+            )));
+        }
+        self.species = species;
+        for i in 0..self.len() {
+            let (r, m) = (self.radius[i], self.mass[i]);
+            self.wall_coeffs[i] = self
+                .pw
+                .coefficients(&Bodies::sphere_wall(r, m).with_species(0, self.species[i]));
+        }
+        if let Some(pairs) = self.pairs.as_mut() {
+            for p in pairs.iter_mut() {
+                let (a, b) = (p.i as usize, p.j as usize);
+                let bodies =
+                    Bodies::spheres(self.radius[a], self.mass[a], self.radius[b], self.mass[b])
+                        .with_species(self.species[a], self.species[b]);
+                p.coeffs = self.pp.coefficients(&bodies);
+            }
+        }
+        self.single_dirty = true;
+        self.recheck_time_step()
     }
 
     /// Give every contact touching now its law's settled state at its overlap

@@ -103,6 +103,23 @@ pub struct PackingSpec {
     pub compaction: Compaction,
     /// Lower a lid to this height after compaction (the box's height), m; `None`: open box.
     pub lid_height_m: Option<f64>,
+    /// A second species (section 9.2's mixed beds): its share of `count`, radius and mass;
+    /// `None` for one species. The last `round(fraction × count)` spheres are species 1 (the
+    /// placement is random, so index blocks mix in space).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub second: Option<SecondSpecies>,
+}
+
+/// The second species of a mixed bed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SecondSpecies {
+    /// Share of the spheres, (0, 1).
+    pub fraction: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
 }
 
 /// The compaction protocol (steps 4–6 of the module doc) and its criterion.
@@ -164,19 +181,75 @@ impl PackingSpec {
             max_steps: 200_000,
             compaction: Compaction::default(),
             lid_height_m: None,
+            second: None,
         }
     }
 
-    /// Volume of one sphere, m³.
+    /// Volume of one sphere of the first species, m³.
     pub fn sphere_volume_m3(&self) -> f64 {
         4.0 / 3.0 * std::f64::consts::PI * self.radius_m.powi(3)
+    }
+
+    /// Number of spheres of the second species.
+    pub fn second_count(&self) -> usize {
+        self.second.map_or(0, |s| {
+            ((s.fraction * self.count as f64).round() as usize).min(self.count)
+        })
+    }
+
+    /// Species of sphere `i` (0 or 1).
+    pub fn species_of(&self, i: usize) -> u8 {
+        u8::from(i >= self.count - self.second_count())
+    }
+
+    /// Every sphere's species.
+    pub fn species(&self) -> Vec<u8> {
+        (0..self.count).map(|i| self.species_of(i)).collect()
+    }
+
+    /// Every sphere's radius, m.
+    pub fn radii(&self) -> Vec<f64> {
+        (0..self.count)
+            .map(|i| match (self.species_of(i), self.second) {
+                (1, Some(s)) => s.radius_m,
+                _ => self.radius_m,
+            })
+            .collect()
+    }
+
+    /// Every sphere's mass, kg.
+    pub fn masses(&self) -> Vec<f64> {
+        (0..self.count)
+            .map(|i| match (self.species_of(i), self.second) {
+                (1, Some(s)) => s.mass_kg,
+                _ => self.mass_kg,
+            })
+            .collect()
+    }
+
+    /// The largest radius, m.
+    pub fn max_radius_m(&self) -> f64 {
+        self.second
+            .map_or(self.radius_m, |s| s.radius_m.max(self.radius_m))
+    }
+
+    /// Mean diameter and mean mass (the kinetic-energy scale N·m·g·d), m and kg.
+    fn mean_diameter_mass(&self) -> (f64, f64) {
+        match self.second {
+            None => (2.0 * self.radius_m, self.mass_kg),
+            Some(_) => {
+                let n = self.count.max(1) as f64;
+                let r = self.radii().iter().sum::<f64>() / n;
+                (2.0 * r, self.masses().iter().sum::<f64>() / n)
+            }
+        }
     }
 
     /// The spheres' volume over the box's (or up to the lid's) interior volume.
     pub fn box_packing_fraction(&self) -> f64 {
         let [lx, ly, lz] = self.inner_size_m;
         let h = self.lid_height_m.unwrap_or(lz);
-        self.count as f64 * self.sphere_volume_m3() / (lx * ly * h)
+        spheres_volume_m3(&self.radii()) / (lx * ly * h)
     }
 
     /// Refuse, before any work, spheres that cannot fit: a diameter wider than the box (or
@@ -184,7 +257,17 @@ impl PackingSpec {
     /// close packing (φ = 0.64, section 4.2.1).
     pub fn check_fits(&self) -> Result<()> {
         let [lx, ly, lz] = self.inner_size_m;
-        let d = 2.0 * self.radius_m;
+        if let Some(s) = self.second {
+            let pos = |v: f64| v > 0.0 && v.is_finite();
+            if !(pos(s.radius_m) && pos(s.mass_kg) && s.fraction > 0.0 && s.fraction < 1.0) {
+                return Err(invalid(format!(
+                    "packing: the second species needs a fraction in (0, 1) and a positive \
+                     radius and mass, got {} of radius {} m and mass {} kg",
+                    s.fraction, s.radius_m, s.mass_kg
+                )));
+            }
+        }
+        let d = 2.0 * self.max_radius_m();
         let pos = |v: f64| v > 0.0 && v.is_finite();
         if !(pos(d) && pos(self.mass_kg) && [lx, ly, lz].iter().all(|v| pos(*v))) {
             return Err(invalid(format!(
@@ -306,35 +389,38 @@ pub struct BedMetrics {
 
 impl BedMetrics {
     /// The metrics of spheres of `radius` at `pos` in the box `inner` (with its walls).
-    pub fn of(pos: &[V3], radius: f64, inner: [f64; 3], walls: &[Wall]) -> Self {
+    pub fn of(pos: &[V3], radii: &[f64], inner: [f64; 3], walls: &[Wall]) -> Self {
         let n = pos.len().max(1) as f64;
         let zbar = pos.iter().map(|p| p.z).sum::<f64>() / n;
         let h = 2.0 * zbar;
-        let vol = pos.len() as f64 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+        let vol = spheres_volume_m3(&radii[..pos.len().min(radii.len())]);
+        let radius = |i: usize| radii.get(i).copied().unwrap_or(f64::NAN);
         let mut pp = 0usize;
         let mut worst: f64 = 0.0;
         for i in 0..pos.len() {
             for j in i + 1..pos.len() {
                 let d = (pos[j] - pos[i]).norm();
-                if d < 2.0 * radius {
+                let reach = radius(i) + radius(j);
+                if d < reach {
                     pp += 1;
-                    worst = worst.max((2.0 * radius - d) / radius);
+                    worst = worst.max((reach - d) / radius(i).min(radius(j)));
                 }
             }
         }
         let mut pw = 0usize;
-        for p in pos {
+        for (i, p) in pos.iter().enumerate() {
             for w in walls {
-                let gap = w.normal.dot(p) - w.offset - radius;
+                let gap = w.normal.dot(p) - w.offset - radius(i);
                 if gap < 0.0 {
                     pw += 1;
-                    worst = worst.max(-gap / radius);
+                    worst = worst.max(-gap / radius(i));
                 }
             }
         }
         let top = pos
             .iter()
-            .map(|p| p.z + radius)
+            .enumerate()
+            .map(|(i, p)| p.z + radius(i))
             .fold(f64::NEG_INFINITY, f64::max);
         let lid = walls.get(5).map(|w| -w.offset);
         BedMetrics {
@@ -400,8 +486,21 @@ fn invalid(msg: impl Into<String>) -> Error {
     Error::Invalid(msg.into())
 }
 
+/// Total volume of spheres of radii `radii`, m³ (one species: N × 4/3 πr³, as before mixed
+/// beds, to the bit).
+fn spheres_volume_m3(radii: &[f64]) -> f64 {
+    let v = |r: f64| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    match radii.first() {
+        Some(&r) if radii.iter().all(|&x| x == r) => radii.len() as f64 * v(r),
+        _ => radii.iter().map(|&r| v(r)).sum(),
+    }
+}
+
 /// Random placement at the reduced radius (step 1).
 pub fn place(spec: &PackingSpec) -> Result<Vec<V3>> {
+    if spec.second.is_some() {
+        return place_mixed(spec);
+    }
     let r0 = spec.radius_m * spec.initial_radius_fraction;
     let [lx, ly, lz] = spec.inner_size_m;
     if !(lx > 2.0 * r0 && ly > 2.0 * r0 && lz > 0.0) {
@@ -450,6 +549,70 @@ pub fn place(spec: &PackingSpec) -> Result<Vec<V3>> {
                     grid.get(&(i, j, k)).is_none_or(|v| {
                         v.iter()
                             .all(|&q| (out[q as usize] - p).norm_squared() >= min_d2)
+                    })
+                })
+            })
+        });
+        if clear {
+            grid.entry((ci, cj, ck)).or_default().push(out.len() as u32);
+            out.push(p);
+        }
+    }
+    Ok(out)
+}
+
+/// Random placement of a mixed bed at reduced radii: the same rule (accept a random centre
+/// clear of every sphere placed so far, at the reduced radii r₀ᵢ + r₀ⱼ), each sphere drawn
+/// inside the box by its own radius, cells of side 2 max r₀.
+fn place_mixed(spec: &PackingSpec) -> Result<Vec<V3>> {
+    let f = spec.initial_radius_fraction;
+    let r0s: Vec<f64> = spec.radii().iter().map(|r| r * f).collect();
+    let r0max = spec.max_radius_m() * f;
+    let [lx, ly, lz] = spec.inner_size_m;
+    if !(lx > 2.0 * r0max && ly > 2.0 * r0max && lz > 0.0) {
+        return Err(invalid(format!(
+            "box {lx} × {ly} × {lz} m is too small for spheres of radius {r0max} m"
+        )));
+    }
+    let vol_needed = spheres_volume_m3(&r0s) / 0.25;
+    let h = lz.max(vol_needed / (lx * ly) + 2.0 * r0max);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(spec.seed);
+    let mut out: Vec<V3> = Vec::with_capacity(spec.count);
+    let cell = 2.0 * r0max;
+    let dims = [lx, ly, h].map(|l| ((l / cell).floor() as usize).clamp(1, 1 << 20));
+    let index = |p: &V3| {
+        let c = |x: f64, n: usize| ((x / cell) as usize).min(n - 1);
+        (c(p.x, dims[0]), c(p.y, dims[1]), c(p.z, dims[2]))
+    };
+    let mut grid: std::collections::HashMap<(usize, usize, usize), Vec<u32>> =
+        std::collections::HashMap::new();
+    let mut attempts = 0u64;
+    while out.len() < spec.count {
+        if attempts >= spec.max_attempts {
+            return Err(invalid(format!(
+                "placed only {} of {} spheres in {} attempts (section 6.3 uses 2e6); \
+                 enlarge the box or lower the count",
+                out.len(),
+                spec.count,
+                attempts
+            )));
+        }
+        attempts += 1;
+        let r0 = r0s[out.len()];
+        let p = V3::new(
+            rng.gen_range(r0..lx - r0),
+            rng.gen_range(r0..ly - r0),
+            rng.gen_range(r0..(h - r0).max(r0 * 1.000001)),
+        );
+        let (ci, cj, ck) = index(&p);
+        let clear = (ci.saturating_sub(1)..=(ci + 1).min(dims[0] - 1)).all(|i| {
+            (cj.saturating_sub(1)..=(cj + 1).min(dims[1] - 1)).all(|j| {
+                (ck.saturating_sub(1)..=(ck + 1).min(dims[2] - 1)).all(|k| {
+                    grid.get(&(i, j, k)).is_none_or(|v| {
+                        v.iter().all(|&q| {
+                            let d = r0 + r0s[q as usize];
+                            (out[q as usize] - p).norm_squared() >= d * d
+                        })
                     })
                 })
             })
@@ -514,13 +677,17 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     let n = positions.len();
     let walls = box_walls(spec.inner_size_m, None);
     let escape = escape_planes(&walls, Some(spec.inner_size_m[2] * 10.0 + 1.0));
-    let r0 = spec.radius_m * spec.initial_radius_fraction;
+    let radii = spec.radii();
+    let r0: Vec<f64> = radii
+        .iter()
+        .map(|r| r * spec.initial_radius_fraction)
+        .collect();
     let mut world = World::build(Setup {
         phase: "packing",
         ..WorldSpec {
             positions,
-            radii: vec![r0; n],
-            masses: vec![spec.mass_kg; n],
+            radii: r0,
+            masses: spec.masses(),
             walls,
             escape,
             pp: spec.pp,
@@ -532,7 +699,7 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
         .into_setup()
     })?;
     world.phase = "packing";
-    world.skin = 0.1 * spec.radius_m;
+    world.skin = 0.1 * spec.max_radius_m();
     world.local_damping = spec.local_damping;
     let rest = AtRest;
     let mut driver = Prescribed(&rest);
@@ -548,8 +715,8 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
         bar.set(s);
         let f = spec.initial_radius_fraction
             + (1.0 - spec.initial_radius_fraction) * (s as f64 / growth as f64);
-        for i in 0..n {
-            world.set_radius(i, spec.radius_m * f);
+        for (i, r) in radii.iter().enumerate() {
+            world.set_radius(i, r * f);
         }
         world.step(&mut driver)?;
     }
@@ -579,8 +746,8 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     // Step 4: compaction by tapping, relaxing without local damping.
     world.local_damping = 0.0;
     let c = &spec.compaction;
-    let d = 2.0 * spec.radius_m;
-    let ke_limit = c.kinetic_tolerance * n as f64 * spec.mass_kg * G * d;
+    let (d, m_mean) = spec.mean_diameter_mass();
+    let ke_limit = c.kinetic_tolerance * n as f64 * m_mean * G * d;
     let steps0 = world.steps;
     let height_before_m = 2.0 * mean_z(&world);
     let mut heights_m: Vec<f64> = Vec::new();
@@ -636,7 +803,7 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     let at_rest = relax(&mut world, ke_limit, c.relax_max_s.max(1.0))?;
     steps += world.steps - steps0;
     let st = world.stats;
-    let metrics = BedMetrics::of(&world.pos, spec.radius_m, spec.inner_size_m, &walls);
+    let metrics = BedMetrics::of(&world.pos, &radii, spec.inner_size_m, &walls);
     if metrics.max_overlap_fraction > MAX_OVERLAP_FRACTION {
         return Err(invalid(format!(
             "packing: the bed does not fit the box{}: a sphere overlaps by {:.1} % of its \
@@ -899,14 +1066,15 @@ impl Bed {
                 return Err(format!("contact history of spheres {i}, {j} is not finite"));
             }
         }
-        let r = spec.radius_m;
-        let tol = MAX_OVERLAP_FRACTION * r;
         let [lx, ly, lz] = spec.inner_size_m;
-        let ceiling = match spec.lid_height_m {
-            Some(h) => h - r + tol,
-            None => lz + r,
-        };
+        let radii = spec.radii();
         for (i, p) in self.positions.iter().enumerate() {
+            let r = radii.get(i).copied().unwrap_or(spec.radius_m);
+            let tol = MAX_OVERLAP_FRACTION * r;
+            let ceiling = match spec.lid_height_m {
+                Some(h) => h - r + tol,
+                None => lz + r,
+            };
             let inside = p.x >= r - tol
                 && p.x <= lx - r + tol
                 && p.y >= r - tol
@@ -929,7 +1097,7 @@ impl Bed {
             }
         }
         let walls = box_walls(spec.inner_size_m, spec.lid_height_m);
-        let m = BedMetrics::of(&self.positions, r, spec.inner_size_m, &walls);
+        let m = BedMetrics::of(&self.positions, &radii, spec.inner_size_m, &walls);
         if m.max_overlap_fraction > MAX_OVERLAP_FRACTION {
             return Err(format!(
                 "spheres overlap by {:.1} % of their radius (limit {:.0} %)",
@@ -983,11 +1151,10 @@ impl Bed {
         escape: Vec<Wall>,
         time_step_s: Option<f64>,
     ) -> Result<World<L>> {
-        let n = self.positions.len();
         let mut w = World::build(Setup {
             positions: self.positions.clone(),
-            radii: vec![self.spec.radius_m; n],
-            masses: vec![self.spec.mass_kg; n],
+            radii: self.spec.radii(),
+            masses: self.spec.masses(),
             walls,
             escape,
             pp,
@@ -997,6 +1164,9 @@ impl Bed {
             time_step_s,
             phase: "shaking",
         })?;
+        if self.spec.second.is_some() {
+            w.set_species(self.spec.species())?;
+        }
         if w.has_rotation() {
             w.omega.clone_from(&self.omegas);
         }

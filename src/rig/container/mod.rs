@@ -41,6 +41,7 @@ pub mod report;
 pub mod result;
 pub mod run;
 pub mod spec;
+pub mod species;
 
 pub use result::{BedCompaction, ContainerResult, HalvedPoint, PointResult};
 pub use run::{prepare, run, run_at, sweep, PointOptions, Prepared};

@@ -122,6 +122,11 @@ pub fn run_point(
     };
     let (walls, escape) = (prep.walls.clone(), prep.escape.clone());
     match laws {
+        None if s.particles.second.is_some() => {
+            let (pp, pw) = super::species::mixed_linear_laws(s);
+            let world = bed.world_with(pp, pw, walls, escape, dt_req)?;
+            shake(s, prep, p, o, sw, dir, world, kv, None)
+        }
         None => {
             let world = bed.world(walls, escape, dt_req)?;
             shake(s, prep, p, o, sw, dir, world, kv, None)

@@ -85,6 +85,30 @@ pub struct ParticleSpec {
     pub diameter_m: f64,
     /// Mass, kg.
     pub mass_kg: f64,
+    /// A second species (a mixed bed, section 9.2; optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub second: Option<SecondParticles>,
+}
+
+/// `[particles.second]`: the second species of a mixed bed — its share, size, mass and own
+/// contacts. Unlike pairs (first × second) take the linear law's series rule: per-ball
+/// stiffnesses in series (eq 6-19), k₀₁ = 2k₀₀k₁₁/(k₀₀ + k₁₁) for the normal and the shear
+/// spring, the mean damping ratios and the mean friction coefficient.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SecondParticles {
+    /// Share of `count`, (0, 1).
+    pub fraction: f64,
+    /// Diameter, m.
+    pub diameter_m: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Its contacts with its own kind (default: the first species').
+    #[serde(default)]
+    pub particle_particle: Option<PairParams>,
+    /// Its contacts with the walls (default: the first species').
+    #[serde(default)]
+    pub particle_wall: Option<PairParams>,
 }
 
 fn d_seed() -> u64 {
@@ -488,6 +512,7 @@ impl ContainerScene {
                 count,
                 diameter_m: 0.0151,
                 mass_kg: 0.00211,
+                second: None,
             },
             particle_particle: PairParams::table_7_1_particle_particle(),
             particle_wall: PairParams::table_7_1_particle_wall(),
@@ -549,6 +574,53 @@ impl ContainerScene {
         }
         if !pos(s.particles.mass_kg) {
             return Err(bad("particles.mass_kg", "must be positive".into()));
+        }
+        if let Some(m) = &s.particles.second {
+            if !(m.fraction > 0.0 && m.fraction < 1.0) {
+                return Err(bad(
+                    "particles.second.fraction",
+                    format!("must lie in (0, 1), got {}", m.fraction),
+                ));
+            }
+            if !pos(m.diameter_m) {
+                return Err(bad(
+                    "particles.second.diameter_m",
+                    "must be positive".into(),
+                ));
+            }
+            if !pos(m.mass_kg) {
+                return Err(bad("particles.second.mass_kg", "must be positive".into()));
+            }
+            for (name, p) in [
+                ("particle_particle", &m.particle_particle),
+                ("particle_wall", &m.particle_wall),
+            ] {
+                if let Some(f) = p.as_ref().and_then(|p| p.invalid_field()) {
+                    return Err(bad(
+                        &format!("particles.second.{name}.{f}"),
+                        "must be finite and non-negative (stiffness positive)".into(),
+                    ));
+                }
+            }
+            if s.contact_properties.is_some() {
+                return Err(bad(
+                    "contact_properties",
+                    "a mixed bed ([particles.second]) takes its contacts from the pair sections; \
+                     variable contact properties are for one species"
+                        .into(),
+                ));
+            }
+            if s.contact_law
+                .as_ref()
+                .is_some_and(|l| l.kind != super::contact_law::LawKind::Linear)
+            {
+                return Err(bad(
+                    "contact_law.kind",
+                    "a mixed bed ([particles.second]) runs the linear law per species pair; \
+                     Hertz–Mindlin and Prony contacts are for one species"
+                        .into(),
+                ));
+            }
         }
         if let Some(f) = s.particle_particle.invalid_field() {
             return Err(bad(
@@ -689,5 +761,14 @@ pub fn packing_spec(s: &ContainerScene) -> PackingSpec {
         max_steps: p.max_steps,
         compaction: p.compaction.clone(),
         lid_height_m: (s.box_.lid == Lid::Lowered).then_some(s.box_.inner_size_m[2]),
+        second: s
+            .particles
+            .second
+            .as_ref()
+            .map(|m| crate::dem::packing::SecondSpecies {
+                fraction: m.fraction,
+                radius_m: 0.5 * m.diameter_m,
+                mass_kg: m.mass_kg,
+            }),
     }
 }

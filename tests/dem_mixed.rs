@@ -1,0 +1,202 @@
+//! Mixed beds (two species: size, mass and contact law per species; thesis section 9.2's
+//! future work): the per-pair law table in the DEM against an analytic impact, a packed
+//! mixed bed's checkpoint and metrics, and the ledger of a shaken mixed bed.
+
+use grainrig::contact::mixed::{Mixed, Table};
+use grainrig::contact::{LinearLaw, TensionMode};
+use grainrig::dem::engine::{Setup, World};
+use grainrig::dem::motion::{AtRest, Sinusoid};
+use grainrig::dem::packing::{self, box_walls, escape_planes, PackingSpec, SecondSpecies};
+use grainrig::dem::params::ShearRotation;
+use grainrig::rig::container::species::unlike_pair;
+use nalgebra::Vector3;
+
+type V3 = Vector3<f64>;
+
+/// Restitution of a linear spring–dashpot whose total force is clamped at zero (analytic,
+/// Schwager & Pöschel 2007; the same formula as `tests/dem_engine.rs`).
+fn restitution_clamped(zeta: f64) -> f64 {
+    let s = (1.0 - zeta * zeta).sqrt();
+    (-zeta / s * (std::f64::consts::PI - (2.0 * zeta * s / (1.0 - 2.0 * zeta * zeta)).atan())).exp()
+}
+
+fn law(k: f64, zeta: f64) -> LinearLaw {
+    LinearLaw::from_ratios(k, zeta, 0.0, 0.0, 0.0, TensionMode::Clamp)
+}
+
+/// A head-on collision of a species-0 sphere (R 7.55 mm, 2.11 g) with a species-1 sphere
+/// (6 mm, 1.06 g), no gravity: the unlike pair's law acts (k₀₁, ζ₀₁ from the table, here
+/// ζ = 0.15 between 0.1 and 0.2 at k 8 kN/m), with m_eff = m₀m₁/(m₀ + m₁) (eq 6-23): the
+/// relative rebound speed is e(ζ₀₁) × the approach speed, and the contact lasts the half
+/// period π/√(k/m_eff)·(…) of that pair, not of either like pair.
+#[test]
+fn an_unlike_pair_runs_its_own_law() {
+    let (r0, m0, r1, m1) = (0.00755, 0.00211, 0.006, 0.00106);
+    let pp = Mixed {
+        laws: [law(6500.0, 0.2), law(8000.0, 0.15), law(13000.0, 0.1)],
+        table: Table::Pairs,
+    }
+    .law();
+    let pw = Mixed {
+        laws: [law(1.0, 0.0); 3],
+        table: Table::Walls,
+    }
+    .law();
+    let gap = 1e-5;
+    let mut w = World::build(Setup {
+        positions: vec![V3::zeros(), V3::new(r0 + r1 + gap, 0.0, 0.0)],
+        radii: vec![r0, r1],
+        masses: vec![m0, m1],
+        walls: vec![],
+        escape: vec![],
+        pp,
+        pw,
+        shear_rotation: ShearRotation::Rotate,
+        gravity: V3::zeros(),
+        time_step_s: Some(1e-7),
+        phase: "shaking",
+    })
+    .unwrap();
+    w.set_species(vec![0, 1]).unwrap();
+    let v = 0.2;
+    w.vel[0] = V3::new(v, 0.0, 0.0);
+    w.reset_ledger();
+    w.run_prescribed(&AtRest, 60_000).unwrap();
+    let e = (w.vel[1].x - w.vel[0].x) / v;
+    let want = restitution_clamped(0.15);
+    println!(
+        "unlike pair: e = {e:.6} (analytic {want:.6}), residual {:.2e} J",
+        w.ledger.residual_j()
+    );
+    assert!((e - want).abs() < 1e-4, "e = {e}, analytic {want}");
+    // Like pairs would give e(0.2) = 0.5717 or e(0.1) = 0.7304: far from it.
+    assert!(
+        (e - restitution_clamped(0.2)).abs() > 0.05 && (e - restitution_clamped(0.1)).abs() > 0.05
+    );
+    // Momentum is conserved (no walls, no gravity).
+    let p = m0 * w.vel[0].x + m1 * w.vel[1].x;
+    assert!((p - m0 * v).abs() < 1e-12);
+}
+
+fn mixed_spec() -> PackingSpec {
+    let mut s = PackingSpec::thesis(30, 4);
+    s.inner_size_m = [0.05, 0.05, 0.05];
+    s.growth_steps = 1000;
+    s.second = Some(SecondSpecies {
+        fraction: 0.5,
+        radius_m: 0.006,
+        mass_kg: 0.00106,
+    });
+    s
+}
+
+/// A packed mixed bed: 15 + 15 spheres of their own radii (the last half the second
+/// species), every centre inside the box by its own radius, the packing fraction from both
+/// volumes, and a checkpoint that passes its own check.
+#[test]
+fn a_mixed_bed_packs_and_checks() {
+    let spec = mixed_spec();
+    assert_eq!(spec.second_count(), 15);
+    let radii = spec.radii();
+    assert_eq!(radii.iter().filter(|&&r| r == 0.006).count(), 15);
+    assert_eq!(spec.species()[14..16], [0, 1]);
+    let bed = packing::pack(&spec).unwrap();
+    bed.check(&spec).unwrap();
+    for (p, r) in bed.positions.iter().zip(&radii) {
+        assert!(
+            p.z >= r * 0.95 && p.x >= r * 0.95 && p.x <= 0.05 - r * 0.95,
+            "{p:?} r {r}"
+        );
+    }
+    // Packing fraction over the bed height: N-weighted volumes by hand.
+    let v = 15.0 * 4.0 / 3.0 * std::f64::consts::PI * (0.00755f64.powi(3) + 0.006f64.powi(3));
+    let h = bed.metrics.bed_height_m;
+    assert!((bed.metrics.packing_fraction - v / (0.05 * 0.05 * h)).abs() < 1e-12);
+    // Another species share is another bed.
+    let mut other = spec.clone();
+    other.second.as_mut().unwrap().fraction = 0.3;
+    assert!(bed.check(&other).is_err());
+}
+
+/// A mixed bed shaken at 50 Hz, 1.6 g for 0.2 s under the per-pair table of the unlike-pair
+/// rule keeps its ledger closed below 1e-3, shrinking with the step.
+#[test]
+fn a_shaken_mixed_bed_closes_its_ledger() {
+    let spec = mixed_spec();
+    let bed = packing::pack(&spec).unwrap();
+    let a = spec.pp;
+    let mut b = a;
+    b.normal_stiffness_n_per_m *= 2.0;
+    b.shear_stiffness_n_per_m *= 2.0;
+    b.normal_damping_ratio = 0.1;
+    b.friction_coefficient = 0.5;
+    let t = TensionMode::Clamp;
+    let pp = Mixed {
+        laws: [a.law(t), unlike_pair(&a, &b).law(t), b.law(t)],
+        table: Table::Pairs,
+    }
+    .law();
+    let pw = Mixed {
+        laws: [spec.pw.law(t); 3],
+        table: Table::Walls,
+    }
+    .law();
+    let mut closure = vec![];
+    for dt in [1e-5, 5e-6] {
+        let walls = box_walls(spec.inner_size_m, None);
+        let esc = escape_planes(&walls, Some(0.1));
+        let mut w = bed.world_with(pp, pw, walls, esc, Some(dt)).unwrap();
+        assert_eq!(w.species, spec.species());
+        let m = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, V3::z());
+        use grainrig::dem::Motion;
+        w.set_box(m.displacement(0.0), m.displacement(-dt));
+        w.reset_ledger();
+        w.run_prescribed(&m, (0.2 / dt).round() as u64).unwrap();
+        println!(
+            "mixed bed, dt = {dt:e} s: closure {:.3e}, dissipated {:.4e} J",
+            w.ledger.relative_closure_error(),
+            w.ledger.dissipated_j()
+        );
+        assert!(w.ledger.dissipated_j() > 0.0);
+        closure.push(w.ledger.relative_closure_error());
+    }
+    assert!(
+        closure.iter().all(|c| *c < 1e-3) && closure[1] < closure[0],
+        "{closure:?}"
+    );
+}
+
+/// A mixed scene's bad inputs name their key: a share outside (0, 1), and a contact law
+/// other than the linear one (mixed beds run the linear law per species pair).
+#[test]
+fn mixed_scene_inputs_are_checked() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join("rigs/container-vertical-50hz-mixed.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let run = |key: &str, value: &str, extra: &str| {
+        let mut doc =
+            grainrig::scene::SceneDoc::from_text(&path, &format!("{text}\n{extra}")).unwrap();
+        if !key.is_empty() {
+            doc.set(key, value).unwrap();
+        }
+        grainrig::scene::run(&doc, &grainrig::scene::RunOptions::default())
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let e = run("particles.second.fraction", "1.5", "");
+    assert!(
+        e.contains("particles.second.fraction") && e.contains("(0, 1)"),
+        "{e}"
+    );
+    let e = run(
+        "",
+        "",
+        "[contact_law]\nkind = \"hertz_mindlin\"\n[contact_law.material]\nmodel = \"constant\"\n\
+         storage_modulus_pa = 4e6\nloss_factor = 0.3\n",
+    );
+    assert!(
+        e.contains("contact_law.kind") && e.contains("one species"),
+        "{e}"
+    );
+}
