@@ -5,7 +5,7 @@
 //! planar walls that moves rigidly with a prescribed or coupled motion ([`motion`]). Every
 //! contact is computed by a contact law from [`crate::contact`] (normal × tangential,
 //! [`crate::contact::law`]); the engine is generic over the law and monomorphised for it.
-//! The thesis's law, and the only one wired to scenes so far, is linear spring–dashpots in
+//! The thesis's law, and the default in scenes, is linear spring–dashpots in
 //! the normal direction (eq 6-1, 6-2, 6-21, 6-22) and incremental shear springs (eq 6-7,
 //! 6-8) with a parallel shear dashpot and Coulomb slip (eq 6-29, 6-30; the viscous shear
 //! force is dropped while sliding, section 6.2.3.3), [`crate::contact::linear`]. Each pair
@@ -33,9 +33,12 @@
 //! small against the mean contact force; the settled bed is a checkpoint file reused by
 //! later runs.
 //!
-//! **Left out**: Hertz–Mindlin and viscoelastic contacts in scenes (the engine takes any
-//! [`crate::contact::ContactLaw`]; no other law implements it yet), rolling resistance,
-//! non-spherical particles,
+//! **Other laws and mixed beds**: Hertz–Mindlin ([`crate::contact::hertz_mindlin`]) and the
+//! Prony-series viscoelastic Hertz contact ([`crate::contact::viscoelastic::PronyNormal`])
+//! run through the same engine (a container scene's `[contact_law]`); a bed of two species
+//! runs one law per species pair ([`crate::contact::mixed`], [`World::set_species`]).
+//!
+//! **Left out**: rolling resistance, non-spherical particles,
 //! finite wall edges (walls are infinite planes), wall flexibility.
 //!
 //! **Threads** ([`forces`]): beds of [`forces::PARALLEL_MIN_PARTICLES`] particles or more
