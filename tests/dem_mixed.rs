@@ -112,6 +112,15 @@ fn a_mixed_bed_packs_and_checks() {
     let v = 15.0 * 4.0 / 3.0 * std::f64::consts::PI * (0.00755f64.powi(3) + 0.006f64.powi(3));
     let h = bed.metrics.bed_height_m;
     assert!((bed.metrics.packing_fraction - v / (0.05 * 0.05 * h)).abs() < 1e-12);
+    // Without a fixed step the world takes the default step of its own species' contacts.
+    let walls = box_walls(spec.inner_size_m, None);
+    let w = bed.world(walls, vec![], None).unwrap();
+    let l = w.limit.unwrap();
+    assert!(
+        w.dt > 0.0 && (w.dt - l.default_step_s()).abs() < 1e-18,
+        "{} vs {l:?}",
+        w.dt
+    );
     // Another species share is another bed.
     let mut other = spec.clone();
     other.second.as_mut().unwrap().fraction = 0.3;

@@ -1165,7 +1165,17 @@ impl Bed {
             phase: "shaking",
         })?;
         if self.spec.second.is_some() {
+            // The automatic step is taken again once the species' own contacts are known.
+            let automatic = time_step_s.is_none();
+            if automatic {
+                w.dt = 0.0;
+            }
             w.set_species(self.spec.species())?;
+            if automatic {
+                w.dt = w.limit.map_or(1e-5, |l| l.default_step_s());
+                w.pp.prepare(w.dt);
+                w.pw.prepare(w.dt);
+            }
         }
         if w.has_rotation() {
             w.omega.clone_from(&self.omegas);
