@@ -175,8 +175,8 @@ fn a_shaken_mixed_bed_closes_its_ledger() {
     );
 }
 
-/// A mixed scene's bad inputs name their key: a share outside (0, 1), and a contact law
-/// other than the linear one (mixed beds run the linear law per species pair).
+/// A mixed scene's bad inputs name their key: a share outside (0, 1), a Hertz–Mindlin law
+/// without the second species' material, and the Prony law (one species only).
 #[test]
 fn mixed_scene_inputs_are_checked() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -198,14 +198,87 @@ fn mixed_scene_inputs_are_checked() {
         e.contains("particles.second.fraction") && e.contains("(0, 1)"),
         "{e}"
     );
+    let material = "[contact_law.material]\nmodel = \"constant\"\nstorage_modulus_pa = 4e6\n\
+                    loss_factor = 0.3\n";
     let e = run(
         "",
         "",
-        "[contact_law]\nkind = \"hertz_mindlin\"\n[contact_law.material]\nmodel = \"constant\"\n\
-         storage_modulus_pa = 4e6\nloss_factor = 0.3\n",
+        &format!("[contact_law]\nkind = \"hertz_mindlin\"\n{material}"),
+    );
+    assert!(e.contains("contact_law.second_material"), "{e}");
+    let e = run(
+        "",
+        "",
+        &format!("[contact_law]\nkind = \"prony_hertz\"\n{material}"),
     );
     assert!(
         e.contains("contact_law.kind") && e.contains("one species"),
         "{e}"
     );
+}
+
+/// An elastic Hertz impact between two species of different materials and sizes (species 0:
+/// R 7.55 mm, 2.11 g, E 4 MPa; species 1: R 6 mm, 1.06 g, E 20 MPa; ν 0.4): the unlike pair
+/// takes E* of both materials (eq 5-5) and R* of both radii (eq 5-6): peak overlap
+/// δ_max = (15 m* v²/(16 E*√R*))^{2/5} with m* of eq 6-23, and the spheres part at the
+/// approach speed (analytic, Johnson, Contact Mechanics, eq 11.23).
+#[test]
+fn an_unlike_hertz_pair_takes_both_materials() {
+    use grainrig::contact::Grain;
+    let (r0, m0, r1, m1) = (0.00755, 0.00211, 0.006, 0.00106);
+    let g = |e: f64| Grain {
+        youngs_modulus_pa: e,
+        poisson_ratio: 0.4,
+        normal_damping_ratio: 0.0,
+        shear_damping_ratio: 0.0,
+    };
+    let (g0, g1) = (g(4e6), g(2e7));
+    let t = TensionMode::Clamp;
+    let pp = Mixed {
+        laws: [
+            g0.hertz_mindlin(false, 0.0, t),
+            g0.hertz_mindlin_with(&g1, 0.0, t),
+            g1.hertz_mindlin(false, 0.0, t),
+        ],
+        table: Table::Pairs,
+    }
+    .law();
+    let pw = Mixed {
+        laws: [g0.hertz_mindlin(true, 0.0, t); 3],
+        table: Table::Walls,
+    }
+    .law();
+    let mut w = World::build(Setup {
+        positions: vec![V3::zeros(), V3::new(r0 + r1 + 1e-6, 0.0, 0.0)],
+        radii: vec![r0, r1],
+        masses: vec![m0, m1],
+        walls: vec![],
+        escape: vec![],
+        pp,
+        pw,
+        shear_rotation: ShearRotation::Rotate,
+        gravity: V3::zeros(),
+        time_step_s: Some(2e-7),
+        phase: "shaking",
+    })
+    .unwrap();
+    w.set_species(vec![0, 1]).unwrap();
+    let v = 0.3;
+    w.vel[0] = V3::new(v, 0.0, 0.0);
+    w.reset_ledger();
+    let mut max_overlap: f64 = 0.0;
+    for _ in 0..20_000 {
+        w.step(&mut grainrig::dem::engine::Prescribed(&AtRest))
+            .unwrap();
+        max_overlap = max_overlap.max(r0 + r1 - (w.pos[1] - w.pos[0]).norm());
+    }
+    // 1/E* = (1 − ν²)/E₀ + (1 − ν²)/E₁ (eq 5-5), by hand.
+    let e_star = 1.0 / ((1.0 - 0.16) / 4e6 + (1.0 - 0.16) / 2e7);
+    let r_star = r0 * r1 / (r0 + r1);
+    let m_star = m0 * m1 / (m0 + m1);
+    let d_max = (15.0 * m_star * v * v / (16.0 * e_star * r_star.sqrt())).powf(0.4);
+    let e = (w.vel[1].x - w.vel[0].x) / v;
+    println!("unlike Hertz pair: δ_max {max_overlap:.5e} m (analytic {d_max:.5e}), e = {e:.6}");
+    assert!((max_overlap / d_max - 1.0).abs() < 1e-3);
+    assert!((e - 1.0).abs() < 1e-4);
 }

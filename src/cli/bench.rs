@@ -108,6 +108,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 &prep.bed.spec.pw,
                 s.contact_model.normal_tension,
                 point.frequency_hz,
+                container::species::second_friction(&s),
             )?,
             None => None,
         };
@@ -122,6 +123,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 (w.heap_bytes(), w.len())
             }
             Some((container::contact_law::Laws::PronyHertz(l), _)) => {
+                let w = bed.world_with(l.0, l.1, walls, Vec::new(), s.time_step_s)?;
+                (w.heap_bytes(), w.len())
+            }
+            Some((container::contact_law::Laws::MixedHertz(l), _)) => {
                 let w = bed.world_with(l.0, l.1, walls, Vec::new(), s.time_step_s)?;
                 (w.heap_bytes(), w.len())
             }

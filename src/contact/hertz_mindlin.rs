@@ -410,6 +410,34 @@ impl Grain {
         }
     }
 
+    /// The Hertz–Mindlin law between this grain and a grain of another material `other`:
+    /// E* and G* of the two materials (eq 5-5, 5-16 in series), the mean damping ratios.
+    pub fn hertz_mindlin_with(
+        &self,
+        other: &Grain,
+        mu: f64,
+        tension: TensionMode,
+    ) -> HertzMindlinLaw {
+        let (e1, n1, e2, n2) = (
+            self.youngs_modulus_pa,
+            self.poisson_ratio,
+            other.youngs_modulus_pa,
+            other.poisson_ratio,
+        );
+        Composite {
+            normal: HertzNormal {
+                e_star_pa: super::hertz::effective_modulus(e1, n1, e2, n2),
+                damping_ratio: 0.5 * (self.normal_damping_ratio + other.normal_damping_ratio),
+                tension,
+            },
+            tangential: MindlinCoulomb {
+                g_star_pa: effective_shear_modulus(e1, n1, e2, n2),
+                damping_ratio: 0.5 * (self.shear_damping_ratio + other.shear_damping_ratio),
+                mu,
+            },
+        }
+    }
+
     /// The Mindlin tangential part of one pair type with friction `mu`.
     pub fn mindlin(&self, wall: bool, mu: f64) -> MindlinCoulomb {
         MindlinCoulomb {

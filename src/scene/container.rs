@@ -38,6 +38,21 @@ pub fn load(doc: &SceneDoc) -> Result<ContainerScene> {
                 .into(),
             ));
         }
+        if let Some(nu) = cl
+            .second_poisson_ratio
+            .filter(|nu| !(*nu > -1.0 && *nu < 0.5))
+        {
+            return Err(doc.locate(
+                InputError::key(
+                    "contact_law.second_poisson_ratio",
+                    format!("must lie in (−1, 0.5), got {nu}"),
+                )
+                .into(),
+            ));
+        }
+        if let Some(m) = &cl.second_material {
+            cl.second_resolved = Some(build_material(doc, "contact_law.second_material", m)?);
+        }
         let kind = cl.kind;
         match (&cl.material, kind) {
             (Some(m), _) => {

@@ -95,6 +95,15 @@ pub struct ContactLawSpec {
     /// The material built from `material` (set by the scene layer before the rig runs).
     #[serde(skip)]
     pub resolved: Option<ResolvedMaterial>,
+    /// A mixed bed's second species' material (`hertz_mindlin` only), as `material`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub second_material: Option<toml::Table>,
+    /// Its Poisson ratio (default `poisson_ratio`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub second_poisson_ratio: Option<f64>,
+    /// The material built from `second_material`.
+    #[serde(skip)]
+    pub second_resolved: Option<ResolvedMaterial>,
 }
 
 /// What one operating point's contacts were (reported beside its result).
@@ -120,6 +129,12 @@ pub struct LawPoint {
     /// E_∞ of the series, Pa (Prony law only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub relaxed_modulus_pa: Option<f64>,
+    /// A mixed bed's second grain: E' there, Pa.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_storage_modulus_pa: Option<f64>,
+    /// Its η.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_loss_factor: Option<f64>,
 }
 
 /// The laws of one operating point.
@@ -129,30 +144,16 @@ pub enum Laws {
     HertzMindlin(HertzMindlinLaw, HertzMindlinLaw),
     /// Prony–Hertz (particle–particle, particle–wall).
     PronyHertz(Box<(PronyHertzLaw, PronyHertzLaw)>),
+    /// Hertz–Mindlin per species pair of a mixed bed (particle–particle, particle–wall).
+    MixedHertz(Box<(MixedHertz, MixedHertz)>),
 }
 
-/// The laws a point at `frequency_hz` is shaken with, or `None` for the linear law.
-pub fn laws_at(
-    spec: &ContactLawSpec,
-    pp: &PairParams,
-    pw: &PairParams,
-    tension: TensionMode,
-    frequency_hz: f64,
-) -> Result<Option<(Laws, LawPoint)>> {
-    if spec.kind == LawKind::Linear {
-        return Ok(None);
-    }
-    let mat = spec.resolved.as_ref().ok_or_else(|| {
-        Error::Invalid(format!(
-            "contact_law: a {} law needs [contact_law.material]",
-            spec.kind.name()
-        ))
-    })?;
-    let nu = spec.poisson_ratio;
-    let f_m = match spec.kind {
-        LawKind::HertzMindlin => spec.reference_frequency_hz.unwrap_or(frequency_hz),
-        _ => frequency_hz,
-    };
+/// A mixed bed's Hertz–Mindlin law table.
+pub type MixedHertz =
+    crate::contact::mixed::MixedLaw<crate::contact::HertzNormal, crate::contact::MindlinCoulomb>;
+
+/// The grain of material `mat` at `f_m` Hz with Poisson ratio `nu` (module docs), and E', η.
+fn grain_at(mat: &ResolvedMaterial, nu: f64, f_m: f64) -> Result<(Grain, f64, f64)> {
     let response = mat.0.response.as_ref();
     let e = response.storage_modulus_at_hz(f_m);
     let eta = response.loss_factor_at_hz(f_m);
@@ -171,6 +172,35 @@ pub fn laws_at(
         normal_damping_ratio: zeta_n,
         shear_damping_ratio: zeta_s,
     };
+    Ok((grain, e, eta))
+}
+
+/// The laws a point at `frequency_hz` is shaken with, or `None` for the linear law. A mixed
+/// bed gives `second_mu`: its second species' friction coefficients (like pairs, walls).
+pub fn laws_at(
+    spec: &ContactLawSpec,
+    pp: &PairParams,
+    pw: &PairParams,
+    tension: TensionMode,
+    frequency_hz: f64,
+    second_mu: Option<(f64, f64)>,
+) -> Result<Option<(Laws, LawPoint)>> {
+    if spec.kind == LawKind::Linear {
+        return Ok(None);
+    }
+    let mat = spec.resolved.as_ref().ok_or_else(|| {
+        Error::Invalid(format!(
+            "contact_law: a {} law needs [contact_law.material]",
+            spec.kind.name()
+        ))
+    })?;
+    let nu = spec.poisson_ratio;
+    let f_m = match spec.kind {
+        LawKind::HertzMindlin => spec.reference_frequency_hz.unwrap_or(frequency_hz),
+        _ => frequency_hz,
+    };
+    let (grain, e, eta) = grain_at(mat, nu, f_m)?;
+    let (zeta_n, zeta_s) = (grain.normal_damping_ratio, grain.shear_damping_ratio);
     let mut point = LawPoint {
         kind: spec.kind.name(),
         material_frequency_hz: f_m,
@@ -181,8 +211,48 @@ pub fn laws_at(
         shear_damping_ratio: zeta_s,
         prony_terms: None,
         relaxed_modulus_pa: None,
+        second_storage_modulus_pa: None,
+        second_loss_factor: None,
     };
     let (mu_pp, mu_pw) = (pp.friction_coefficient, pw.friction_coefficient);
+    if let Some((mu_pp1, mu_pw1)) = second_mu {
+        if spec.kind != LawKind::HertzMindlin {
+            return Err(Error::Invalid(format!(
+                "contact_law: a mixed bed runs the linear or the hertz_mindlin law, not {}",
+                spec.kind.name()
+            )));
+        }
+        let mat1 = spec.second_resolved.as_ref().ok_or_else(|| {
+            Error::Invalid(
+                "contact_law: a mixed bed's hertz_mindlin law needs [contact_law.second_material]"
+                    .into(),
+            )
+        })?;
+        let nu1 = spec.second_poisson_ratio.unwrap_or(nu);
+        let (g1, e1, eta1) = grain_at(mat1, nu1, f_m)?;
+        point.second_storage_modulus_pa = Some(e1);
+        point.second_loss_factor = Some(eta1);
+        let pp = crate::contact::mixed::Mixed {
+            laws: [
+                grain.hertz_mindlin(false, mu_pp, tension),
+                grain.hertz_mindlin_with(&g1, 0.5 * (mu_pp + mu_pp1), tension),
+                g1.hertz_mindlin(false, mu_pp1, tension),
+            ],
+            table: crate::contact::mixed::Table::Pairs,
+        };
+        let pw = crate::contact::mixed::Mixed {
+            laws: [
+                grain.hertz_mindlin(true, mu_pw, tension),
+                g1.hertz_mindlin(true, mu_pw1, tension),
+                g1.hertz_mindlin(true, mu_pw1, tension),
+            ],
+            table: crate::contact::mixed::Table::Walls,
+        };
+        return Ok(Some((
+            Laws::MixedHertz(Box::new((pp.law(), pw.law()))),
+            point,
+        )));
+    }
     let laws = match spec.kind {
         LawKind::HertzMindlin => Laws::HertzMindlin(
             grain.hertz_mindlin(false, mu_pp, tension),

@@ -35,6 +35,14 @@ pub fn report(res: &ContainerResult) -> Report {
                 l.shear_damping_ratio
             ),
         );
+        if let (Some(e), Some(eta)) = (l.second_storage_modulus_pa, l.second_loss_factor) {
+            r.row_text(
+                "  second grain (mixed bed)",
+                format!(
+                    "E' = {e:.4e} Pa, η = {eta:.4}; unlike pairs: E*, G* of both (eq 5-5, 5-16)"
+                ),
+            );
+        }
     }
     r.row_text("box", res.lid.clone());
     r.row("box mass", res.box_mass_kg, "kg");

@@ -117,6 +117,7 @@ pub fn run_point(
             &bed.spec.pw,
             s.contact_model.normal_tension,
             p.frequency_hz,
+            super::species::second_friction(s),
         )?,
         None => None,
     };
@@ -136,6 +137,10 @@ pub fn run_point(
             shake(s, prep, p, o, sw, dir, world, kv, Some(lp))
         }
         Some((Laws::PronyHertz(l), lp)) => {
+            let world = bed.world_with(l.0, l.1, walls, escape, dt_req)?;
+            shake(s, prep, p, o, sw, dir, world, kv, Some(lp))
+        }
+        Some((Laws::MixedHertz(l), lp)) => {
             let world = bed.world_with(l.0, l.1, walls, escape, dt_req)?;
             shake(s, prep, p, o, sw, dir, world, kv, Some(lp))
         }

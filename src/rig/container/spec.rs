@@ -610,16 +610,24 @@ impl ContainerScene {
                         .into(),
                 ));
             }
-            if s.contact_law
-                .as_ref()
-                .is_some_and(|l| l.kind != super::contact_law::LawKind::Linear)
-            {
-                return Err(bad(
-                    "contact_law.kind",
-                    "a mixed bed ([particles.second]) runs the linear law per species pair; \
-                     Hertz–Mindlin and Prony contacts are for one species"
-                        .into(),
-                ));
+            if let Some(l) = &s.contact_law {
+                use super::contact_law::LawKind;
+                if l.kind == LawKind::PronyHertz {
+                    return Err(bad(
+                        "contact_law.kind",
+                        "a mixed bed ([particles.second]) runs the linear or the hertz_mindlin \
+                         law per species pair; the Prony contact is for one species"
+                            .into(),
+                    ));
+                }
+                if l.kind == LawKind::HertzMindlin && l.second_material.is_none() {
+                    return Err(bad(
+                        "contact_law.second_material",
+                        "a mixed bed's hertz_mindlin law needs the second species' material \
+                         ([contact_law.second_material], any [material] spec)"
+                            .into(),
+                    ));
+                }
             }
         }
         if let Some(f) = s.particle_particle.invalid_field() {

@@ -42,6 +42,21 @@ pub fn unlike_pair(a: &PairParams, b: &PairParams) -> PairParams {
     }
 }
 
+/// A mixed scene's second species' friction coefficients (like pairs, walls; default the
+/// first kind's), or `None` for one species.
+pub fn second_friction(s: &ContainerScene) -> Option<(f64, f64)> {
+    s.particles.second.as_ref().map(|m| {
+        (
+            m.particle_particle
+                .unwrap_or(s.particle_particle)
+                .friction_coefficient,
+            m.particle_wall
+                .unwrap_or(s.particle_wall)
+                .friction_coefficient,
+        )
+    })
+}
+
 /// The particle–particle and particle–wall mixed laws of scene `s` (module docs).
 pub fn mixed_linear_laws(s: &ContainerScene) -> (MixedLinear, MixedLinear) {
     let t = s.contact_model.normal_tension;
