@@ -496,75 +496,10 @@ fn spheres_volume_m3(radii: &[f64]) -> f64 {
     }
 }
 
-/// Random placement at the reduced radius (step 1).
+/// Random placement at the reduced radius (step 1): accept a random centre when it is clear
+/// of every centre placed so far (at the reduced radii r₀ᵢ + r₀ⱼ; a mixed bed's spheres each
+/// drawn inside the box by their own radius).
 pub fn place(spec: &PackingSpec) -> Result<Vec<V3>> {
-    if spec.second.is_some() {
-        return place_mixed(spec);
-    }
-    let r0 = spec.radius_m * spec.initial_radius_fraction;
-    let [lx, ly, lz] = spec.inner_size_m;
-    if !(lx > 2.0 * r0 && ly > 2.0 * r0 && lz > 0.0) {
-        return Err(invalid(format!(
-            "box {lx} × {ly} × {lz} m is too small for spheres of radius {r0} m"
-        )));
-    }
-    // Fill up to the box height, or higher (open top) so the reduced spheres take ≤ 25 %.
-    let vol_needed = spec.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * r0.powi(3) / 0.25;
-    let h = lz.max(vol_needed / (lx * ly) + 2.0 * r0);
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(spec.seed);
-    let mut out: Vec<V3> = Vec::with_capacity(spec.count);
-    // Cells of side 2r₀ over the fill volume: a new centre can only be closer than 2r₀ to
-    // centres in its own and the 26 neighbouring cells, so each attempt checks O(1) spheres
-    // (the same accept/reject decisions as checking all of them, in O(N) overall).
-    let cell = 2.0 * r0;
-    let dims = [lx, ly, h].map(|l| ((l / cell).floor() as usize).clamp(1, 1 << 20));
-    let index = |p: &V3| {
-        let c = |x: f64, n: usize| ((x / cell) as usize).min(n - 1);
-        (c(p.x, dims[0]), c(p.y, dims[1]), c(p.z, dims[2]))
-    };
-    let mut grid: std::collections::HashMap<(usize, usize, usize), Vec<u32>> =
-        std::collections::HashMap::new();
-    let mut attempts = 0u64;
-    while out.len() < spec.count {
-        if attempts >= spec.max_attempts {
-            return Err(invalid(format!(
-                "placed only {} of {} spheres in {} attempts (section 6.3 uses 2e6); \
-                 enlarge the box or lower the count",
-                out.len(),
-                spec.count,
-                attempts
-            )));
-        }
-        attempts += 1;
-        let p = V3::new(
-            rng.gen_range(r0..lx - r0),
-            rng.gen_range(r0..ly - r0),
-            rng.gen_range(r0..(h - r0).max(r0 * 1.000001)),
-        );
-        let min_d2 = 4.0 * r0 * r0;
-        let (ci, cj, ck) = index(&p);
-        let clear = (ci.saturating_sub(1)..=(ci + 1).min(dims[0] - 1)).all(|i| {
-            (cj.saturating_sub(1)..=(cj + 1).min(dims[1] - 1)).all(|j| {
-                (ck.saturating_sub(1)..=(ck + 1).min(dims[2] - 1)).all(|k| {
-                    grid.get(&(i, j, k)).is_none_or(|v| {
-                        v.iter()
-                            .all(|&q| (out[q as usize] - p).norm_squared() >= min_d2)
-                    })
-                })
-            })
-        });
-        if clear {
-            grid.entry((ci, cj, ck)).or_default().push(out.len() as u32);
-            out.push(p);
-        }
-    }
-    Ok(out)
-}
-
-/// Random placement of a mixed bed at reduced radii: the same rule (accept a random centre
-/// clear of every sphere placed so far, at the reduced radii r₀ᵢ + r₀ⱼ), each sphere drawn
-/// inside the box by its own radius, cells of side 2 max r₀.
-fn place_mixed(spec: &PackingSpec) -> Result<Vec<V3>> {
     let f = spec.initial_radius_fraction;
     let r0s: Vec<f64> = spec.radii().iter().map(|r| r * f).collect();
     let r0max = spec.max_radius_m() * f;
@@ -574,10 +509,18 @@ fn place_mixed(spec: &PackingSpec) -> Result<Vec<V3>> {
             "box {lx} × {ly} × {lz} m is too small for spheres of radius {r0max} m"
         )));
     }
-    let vol_needed = spheres_volume_m3(&r0s) / 0.25;
+    // Fill up to the box height, or higher (open top) so the reduced spheres take ≤ 25 %
+    // (one species: the expression of the first placement, to the bit).
+    let vol_needed = match spec.second {
+        None => spec.count as f64 * 4.0 / 3.0 * std::f64::consts::PI * r0max.powi(3) / 0.25,
+        Some(_) => spheres_volume_m3(&r0s) / 0.25,
+    };
     let h = lz.max(vol_needed / (lx * ly) + 2.0 * r0max);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(spec.seed);
     let mut out: Vec<V3> = Vec::with_capacity(spec.count);
+    // Cells of side 2 max r₀ over the fill volume: a new centre can only be closer than
+    // r₀ᵢ + r₀ⱼ to centres in its own and the 26 neighbouring cells, so each attempt checks
+    // O(1) spheres (the same accept/reject decisions as checking all of them, in O(N) overall).
     let cell = 2.0 * r0max;
     let dims = [lx, ly, h].map(|l| ((l / cell).floor() as usize).clamp(1, 1 << 20));
     let index = |p: &V3| {
@@ -610,6 +553,7 @@ fn place_mixed(spec: &PackingSpec) -> Result<Vec<V3>> {
                 (ck.saturating_sub(1)..=(ck + 1).min(dims[2] - 1)).all(|k| {
                     grid.get(&(i, j, k)).is_none_or(|v| {
                         v.iter().all(|&q| {
+                            // (r₀ + r₀)² is 4r₀² to the bit: one species decides as before.
                             let d = r0 + r0s[q as usize];
                             (out[q as usize] - p).norm_squared() >= d * d
                         })
