@@ -20,6 +20,35 @@ fn restitution_clamped(zeta: f64) -> f64 {
     (-zeta / s * (std::f64::consts::PI - (2.0 * zeta * s / (1.0 - 2.0 * zeta * zeta)).atan())).exp()
 }
 
+/// The two kinds of the head-on tests: radius (m) and mass (kg).
+const R0: f64 = 0.00755;
+const M0: f64 = 0.00211;
+const R1: f64 = 0.006;
+const M1: f64 = 0.00106;
+
+/// A species-0 sphere at the origin moving at `v` along x towards a species-1 sphere `gap`
+/// away, no walls, no gravity, under `pp` (`pw` unused).
+fn head_on<L: grainrig::contact::ContactLaw>(pp: L, pw: L, gap: f64, dt: f64, v: f64) -> World<L> {
+    let mut w = World::build(Setup {
+        positions: vec![V3::zeros(), V3::new(R0 + R1 + gap, 0.0, 0.0)],
+        radii: vec![R0, R1],
+        masses: vec![M0, M1],
+        walls: vec![],
+        escape: vec![],
+        pp,
+        pw,
+        shear_rotation: ShearRotation::Rotate,
+        gravity: V3::zeros(),
+        time_step_s: Some(dt),
+        phase: "shaking",
+    })
+    .unwrap();
+    w.set_species(vec![0, 1]).unwrap();
+    w.vel[0] = V3::new(v, 0.0, 0.0);
+    w.reset_ledger();
+    w
+}
+
 fn law(k: f64, zeta: f64) -> LinearLaw {
     LinearLaw::from_ratios(k, zeta, 0.0, 0.0, 0.0, TensionMode::Clamp)
 }
@@ -27,11 +56,11 @@ fn law(k: f64, zeta: f64) -> LinearLaw {
 /// A head-on collision of a species-0 sphere (R 7.55 mm, 2.11 g) with a species-1 sphere
 /// (6 mm, 1.06 g), no gravity: the unlike pair's law acts (k₀₁, ζ₀₁ from the table, here
 /// ζ = 0.15 between 0.1 and 0.2 at k 8 kN/m), with m_eff = m₀m₁/(m₀ + m₁) (eq 6-23): the
-/// relative rebound speed is e(ζ₀₁) × the approach speed, and the contact lasts the half
-/// period π/√(k/m_eff)·(…) of that pair, not of either like pair.
+/// relative rebound speed is e(ζ₀₁) × the approach speed (not that of either like pair),
+/// and momentum is conserved.
 #[test]
 fn an_unlike_pair_runs_its_own_law() {
-    let (r0, m0, r1, m1) = (0.00755, 0.00211, 0.006, 0.00106);
+    let (m0, m1) = (M0, M1);
     let pp = Mixed {
         laws: [law(6500.0, 0.2), law(8000.0, 0.15), law(13000.0, 0.1)],
         table: Table::Pairs,
@@ -42,25 +71,8 @@ fn an_unlike_pair_runs_its_own_law() {
         table: Table::Walls,
     }
     .law();
-    let gap = 1e-5;
-    let mut w = World::build(Setup {
-        positions: vec![V3::zeros(), V3::new(r0 + r1 + gap, 0.0, 0.0)],
-        radii: vec![r0, r1],
-        masses: vec![m0, m1],
-        walls: vec![],
-        escape: vec![],
-        pp,
-        pw,
-        shear_rotation: ShearRotation::Rotate,
-        gravity: V3::zeros(),
-        time_step_s: Some(1e-7),
-        phase: "shaking",
-    })
-    .unwrap();
-    w.set_species(vec![0, 1]).unwrap();
     let v = 0.2;
-    w.vel[0] = V3::new(v, 0.0, 0.0);
-    w.reset_ledger();
+    let mut w = head_on(pp, pw, 1e-5, 1e-7, v);
     w.run_prescribed(&AtRest, 60_000).unwrap();
     let e = (w.vel[1].x - w.vel[0].x) / v;
     let want = restitution_clamped(0.15);
@@ -112,14 +124,47 @@ fn a_mixed_bed_packs_and_checks() {
     let v = 15.0 * 4.0 / 3.0 * std::f64::consts::PI * (0.00755f64.powi(3) + 0.006f64.powi(3));
     let h = bed.metrics.bed_height_m;
     assert!((bed.metrics.packing_fraction - v / (0.05 * 0.05 * h)).abs() < 1e-12);
-    // Without a fixed step the world takes the default step of its own species' contacts.
+    // Without a fixed step the world takes the default step of its own species' contacts:
+    // with second-kind springs 100× stiffer, a shorter step than the first kind alone gives.
     let walls = box_walls(spec.inner_size_m, None);
-    let w = bed.world(walls, vec![], None).unwrap();
+    let t = TensionMode::Clamp;
+    let (a, mut b) = (spec.pp, spec.pp);
+    b.normal_stiffness_n_per_m *= 100.0;
+    b.shear_stiffness_n_per_m *= 100.0;
+    let (pw0, mut pw1) = (spec.pw, spec.pw);
+    pw1.normal_stiffness_n_per_m *= 100.0;
+    pw1.shear_stiffness_n_per_m *= 100.0;
+    let table = |pp: [LinearLaw; 3], pw: [LinearLaw; 3]| {
+        (
+            Mixed {
+                laws: pp,
+                table: Table::Pairs,
+            }
+            .law(),
+            Mixed {
+                laws: pw,
+                table: Table::Walls,
+            }
+            .law(),
+        )
+    };
+    let (pp, pw) = table(
+        [a.law(t), unlike_pair(&a, &b).law(t), b.law(t)],
+        [pw0.law(t), pw1.law(t), pw1.law(t)],
+    );
+    let w = bed.world_with(pp, pw, walls.clone(), vec![], None).unwrap();
     let l = w.limit.unwrap();
+    let (pp1, pw1) = table([a.law(t); 3], [pw0.law(t); 3]);
+    let w1 = bed.world_with(pp1, pw1, walls, vec![], None).unwrap();
+    println!(
+        "automatic step: mixed {:e} s, first kind alone {:e} s",
+        w.dt, w1.dt
+    );
     assert!(
-        w.dt > 0.0 && (w.dt - l.default_step_s()).abs() < 1e-18,
-        "{} vs {l:?}",
-        w.dt
+        (w.dt - l.default_step_s()).abs() < 1e-18 && w.dt < 0.5 * w1.dt,
+        "{} vs {l:?} and {}",
+        w.dt,
+        w1.dt
     );
     // Another species share is another bed.
     let mut other = spec.clone();
@@ -225,7 +270,7 @@ fn mixed_scene_inputs_are_checked() {
 #[test]
 fn an_unlike_hertz_pair_takes_both_materials() {
     use grainrig::contact::Grain;
-    let (r0, m0, r1, m1) = (0.00755, 0.00211, 0.006, 0.00106);
+    let (r0, m0, r1, m1) = (R0, M0, R1, M1);
     let g = |e: f64| Grain {
         youngs_modulus_pa: e,
         poisson_ratio: 0.4,
@@ -248,24 +293,8 @@ fn an_unlike_hertz_pair_takes_both_materials() {
         table: Table::Walls,
     }
     .law();
-    let mut w = World::build(Setup {
-        positions: vec![V3::zeros(), V3::new(r0 + r1 + 1e-6, 0.0, 0.0)],
-        radii: vec![r0, r1],
-        masses: vec![m0, m1],
-        walls: vec![],
-        escape: vec![],
-        pp,
-        pw,
-        shear_rotation: ShearRotation::Rotate,
-        gravity: V3::zeros(),
-        time_step_s: Some(2e-7),
-        phase: "shaking",
-    })
-    .unwrap();
-    w.set_species(vec![0, 1]).unwrap();
     let v = 0.3;
-    w.vel[0] = V3::new(v, 0.0, 0.0);
-    w.reset_ledger();
+    let mut w = head_on(pp, pw, 1e-6, 2e-7, v);
     let mut max_overlap: f64 = 0.0;
     for _ in 0..20_000 {
         w.step(&mut grainrig::dem::engine::Prescribed(&AtRest))

@@ -105,8 +105,8 @@ impl StaggeredSpring {
     #[inline(always)]
     pub fn book(&mut self, delta: f64, elastic: f64, state_fn: f64, dissipated_j: f64) -> f64 {
         let e = if self.delta_prev.is_nan() {
+            // Unknown history: δₙ₋₁ := δₙ, so the next step's δₙ₋₂ is δₙ (as the linear law).
             self.delta_prev = delta;
-            self.delta_prev2 = delta;
             state_fn
         } else {
             self.energy_prev + 0.5 * self.elastic_prev * (delta - self.delta_prev2) - dissipated_j

@@ -84,6 +84,26 @@ pub struct Indexed<C> {
     pub coeffs: C,
 }
 
+/// The part law a contact's coefficients name (an index past the table takes the last).
+#[inline(always)]
+fn part<'a, P, C>(parts: &'a [P; PAIRS], c: &Indexed<C>) -> &'a P {
+    &parts[(c.part as usize).min(PAIRS - 1)]
+}
+
+impl<N: NormalLaw> MixedNormal<N> {
+    #[inline(always)]
+    fn part(&self, c: &Indexed<N::Coeffs>) -> &N {
+        part(&self.parts, c)
+    }
+}
+
+impl<T: TangentialLaw> MixedTangential<T> {
+    #[inline(always)]
+    fn part(&self, c: &Indexed<T::Coeffs>) -> &T {
+        part(&self.parts, c)
+    }
+}
+
 impl<N: NormalLaw> NormalLaw for MixedNormal<N> {
     type Coeffs = Indexed<N::Coeffs>;
     type State = N::State;
@@ -106,14 +126,8 @@ impl<N: NormalLaw> NormalLaw for MixedNormal<N> {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) -> NormalStep {
-        self.parts[c.part as usize % PAIRS].step(
-            &c.coeffs,
-            s,
-            overlap_m,
-            overlap_rate_m_s,
-            dt_s,
-            dissipated,
-        )
+        self.part(c)
+            .step(&c.coeffs, s, overlap_m, overlap_rate_m_s, dt_s, dissipated)
     }
 
     fn separate(
@@ -124,7 +138,8 @@ impl<N: NormalLaw> NormalLaw for MixedNormal<N> {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) -> f64 {
-        self.parts[c.part as usize % PAIRS].separate(&c.coeffs, s, overlap_m, dt_s, dissipated)
+        self.part(c)
+            .separate(&c.coeffs, s, overlap_m, dt_s, dissipated)
     }
 
     #[inline(always)]
@@ -134,23 +149,23 @@ impl<N: NormalLaw> NormalLaw for MixedNormal<N> {
     }
 
     fn stored_energy(&self, c: &Self::Coeffs, s: &N::State, overlap_m: f64) -> f64 {
-        self.parts[c.part as usize % PAIRS].stored_energy(&c.coeffs, s, overlap_m)
+        self.part(c).stored_energy(&c.coeffs, s, overlap_m)
     }
 
     fn stiffness(&self, c: &Self::Coeffs, overlap_m: f64) -> f64 {
-        self.parts[c.part as usize % PAIRS].stiffness(&c.coeffs, overlap_m)
+        self.part(c).stiffness(&c.coeffs, overlap_m)
     }
 
     fn damping(&self, c: &Self::Coeffs, overlap_m: f64) -> f64 {
-        self.parts[c.part as usize % PAIRS].damping(&c.coeffs, overlap_m)
+        self.part(c).damping(&c.coeffs, overlap_m)
     }
 
     fn contact_radius(&self, c: &Self::Coeffs, overlap_m: f64) -> f64 {
-        self.parts[c.part as usize % PAIRS].contact_radius(&c.coeffs, overlap_m)
+        self.part(c).contact_radius(&c.coeffs, overlap_m)
     }
 
     fn settled(&self, c: &Self::Coeffs, overlap_m: f64) -> N::State {
-        self.parts[c.part as usize % PAIRS].settled(&c.coeffs, overlap_m)
+        self.part(c).settled(&c.coeffs, overlap_m)
     }
 
     fn prepare(&mut self, dt_s: f64) {
@@ -186,7 +201,8 @@ impl<T: TangentialLaw> TangentialLaw for MixedTangential<T> {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) -> TangentialStep {
-        self.parts[c.part as usize % PAIRS].step(&c.coeffs, s, v_s, normal, dt_s, dissipated)
+        self.part(c)
+            .step(&c.coeffs, s, v_s, normal, dt_s, dissipated)
     }
 
     fn separate(
@@ -197,7 +213,7 @@ impl<T: TangentialLaw> TangentialLaw for MixedTangential<T> {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) {
-        self.parts[c.part as usize % PAIRS].separate(&c.coeffs, s, v_s, dt_s, dissipated)
+        self.part(c).separate(&c.coeffs, s, v_s, dt_s, dissipated)
     }
 
     #[inline(always)]
@@ -206,15 +222,15 @@ impl<T: TangentialLaw> TangentialLaw for MixedTangential<T> {
     }
 
     fn stored_energy(&self, c: &Self::Coeffs, s: &T::State) -> f64 {
-        self.parts[c.part as usize % PAIRS].stored_energy(&c.coeffs, s)
+        self.part(c).stored_energy(&c.coeffs, s)
     }
 
     fn stiffness(&self, c: &Self::Coeffs, normal: &NormalStep) -> f64 {
-        self.parts[c.part as usize % PAIRS].stiffness(&c.coeffs, normal)
+        self.part(c).stiffness(&c.coeffs, normal)
     }
 
     fn damping(&self, c: &Self::Coeffs, normal: &NormalStep) -> f64 {
-        self.parts[c.part as usize % PAIRS].damping(&c.coeffs, normal)
+        self.part(c).damping(&c.coeffs, normal)
     }
 }
 

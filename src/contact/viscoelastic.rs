@@ -456,30 +456,40 @@ impl PronyNormal {
         }
     }
 
+    /// The per-step factors at `dt_s` (cached by [`NormalLaw::prepare`]).
+    fn set_factors(&mut self, dt_s: f64) {
+        let n = self.arms;
+        self.gain_sum = arm_factors(
+            &self.e_pa[..n],
+            &self.tau_s[..n],
+            dt_s,
+            &mut self.decay[..n],
+            &mut self.gain[..n],
+        );
+        self.dt_s = dt_s;
+    }
+
     #[inline(always)]
     fn run(&self, c: &PronyCoeffs, s: &mut PronyState, overlap_m: f64, dt_s: f64) -> ViscoStep {
-        let n = self.arms;
-        let (mut decay, mut gain) = ([0.0; DEM_MAX_ARMS], [0.0; DEM_MAX_ARMS]);
-        let (decay, gain, gain_sum) = if dt_s == self.dt_s {
-            (&self.decay, &self.gain, self.gain_sum)
-        } else {
+        if dt_s != self.dt_s {
             // Another step than the prepared one: the same factors, computed now.
-            let g = arm_factors(
-                &self.e_pa[..n],
-                &self.tau_s[..n],
-                dt_s,
-                &mut decay[..n],
-                &mut gain[..n],
-            );
-            (&decay, &gain, g)
-        };
+            let mut other = *self;
+            other.set_factors(dt_s);
+            return other.run_prepared(c, s, overlap_m);
+        }
+        self.run_prepared(c, s, overlap_m)
+    }
+
+    #[inline(always)]
+    fn run_prepared(&self, c: &PronyCoeffs, s: &mut PronyState, overlap_m: f64) -> ViscoStep {
+        let n = self.arms;
         let f = StepFactors {
             e_inf_pa: self.e_inf_pa,
             e0_pa: self.e0_pa,
             a_geom: c.a_geom,
-            decay: &decay[..n],
-            gain: &gain[..n],
-            gain_sum,
+            decay: &self.decay[..n],
+            gain: &self.gain[..n],
+            gain_sum: self.gain_sum,
         };
         advance(&f, &mut s.h[..n], &mut s.scalars, overlap_m)
     }
@@ -593,15 +603,7 @@ impl crate::contact::law::NormalLaw for PronyNormal {
 
     fn prepare(&mut self, dt_s: f64) {
         if dt_s.is_finite() && dt_s > 0.0 && dt_s != self.dt_s {
-            let n = self.arms;
-            self.gain_sum = arm_factors(
-                &self.e_pa[..n],
-                &self.tau_s[..n],
-                dt_s,
-                &mut self.decay[..n],
-                &mut self.gain[..n],
-            );
-            self.dt_s = dt_s;
+            self.set_factors(dt_s);
         }
     }
 }

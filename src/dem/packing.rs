@@ -209,21 +209,20 @@ impl PackingSpec {
 
     /// Every sphere's radius, m.
     pub fn radii(&self) -> Vec<f64> {
-        (0..self.count)
-            .map(|i| match (self.species_of(i), self.second) {
-                (1, Some(s)) => s.radius_m,
-                _ => self.radius_m,
-            })
-            .collect()
+        self.per_sphere(self.radius_m, |s| s.radius_m)
     }
 
     /// Every sphere's mass, kg.
     pub fn masses(&self) -> Vec<f64> {
+        self.per_sphere(self.mass_kg, |s| s.mass_kg)
+    }
+
+    /// A per-sphere value: `first` for the first species, `second` of the second species.
+    fn per_sphere(&self, first: f64, second: impl Fn(&SecondSpecies) -> f64) -> Vec<f64> {
+        let n1 = self.count - self.second_count();
+        let v2 = self.second.as_ref().map_or(first, second);
         (0..self.count)
-            .map(|i| match (self.species_of(i), self.second) {
-                (1, Some(s)) => s.mass_kg,
-                _ => self.mass_kg,
-            })
+            .map(|i| if i < n1 { first } else { v2 })
             .collect()
     }
 
