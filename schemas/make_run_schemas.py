@@ -85,7 +85,12 @@ CONTAINER = obj({
     "drive_mode": {"enum": ["prescribed", "shaker"]}, "lid": STR,
     "reference_source": STR, "points": arr(CONTAINER_POINT),
     "bed": ANY_OBJ, "bed_compaction": ANY_OBJ, "bed_note": STR,
-}, optional=COMMON_OPT + ("kind", "reference_source", "bed_note"))
+    "bed_tiles": obj({
+        "tiles": arr(INT), "tile_count": INT, "tile_packing_fraction": NUM,
+        "tile_coordination_number": NUM, "joined_packing_fraction": NUM,
+        "heal_taps": INT, "heal_steps": INT,
+    }),
+}, optional=COMMON_OPT + ("kind", "reference_source", "bed_note", "bed_tiles"))
 
 SDOF_LOOP = obj({
     "label": STR, "friction_coefficient": NUM, "loss_factor_given": NUM,

@@ -98,6 +98,30 @@ fn two_threads_give_the_same_bits_as_one() {
     );
 }
 
+/// The size: a 20 000-sphere bed (the floor of `rigs/container-vertical-50hz-20k.toml`)
+/// gives the same ledger bits and the same state on 1 and 2 threads over 300 steps with
+/// contacts forming, sliding and opening and the neighbour list rebuilt.
+#[test]
+fn twenty_thousand_spheres_give_the_same_bits_on_two_threads() {
+    let n = 20_000;
+    let w0 = lattice_world(n, 1.8, 1.2);
+    assert_eq!(w0.len(), n);
+    assert_eq!(w0.domain_count(), DOMAINS);
+    let a = shake(w0.clone(), 1, 300);
+    let b = shake(w0, 2, 300);
+    assert!(a.stats.pp_contacts > n / 10, "{:?}", a.stats);
+    assert!(a.stats.sliding_contacts > 0, "{:?}", a.stats);
+    assert!(a.rebuilds > 1, "{} rebuilds", a.rebuilds);
+    let la = serde_json::to_string(&a.ledger).unwrap();
+    let lb = serde_json::to_string(&b.ledger).unwrap();
+    assert_eq!(la, lb);
+    assert_eq!(bits(&a.pos), bits(&b.pos));
+    assert_eq!(bits(&a.omega), bits(&b.omega));
+    assert_eq!(a.pairs, b.pairs);
+    assert!(a.ledger.dissipated_j() > 0.0);
+    assert!(a.ledger.relative_closure_error() < 5e-4);
+}
+
 /// Below the crossover a bed is one domain: the plain sequential order.
 #[test]
 fn small_beds_stay_one_domain() {

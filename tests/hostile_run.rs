@@ -528,6 +528,12 @@ fn json_walk_run_container_scenes() {
         }
         let p = format!("rigs/{name}");
         let doc = grainrig::scene::SceneDoc::read(&root().join(&p)).unwrap();
+        // The large beds (2 000 to 200 000 spheres) take minutes to prepare: their JSON is
+        // checked on an 800-sphere tiled bed (tests/run_schema.rs) and their packing in
+        // tests/dem_tiles.rs.
+        if doc.get_f64("particles.count").is_some_and(|n| n > 1000.0) {
+            continue;
+        }
         let f = doc.get_f64("shaking.frequency_hz").unwrap_or(80.0);
         let d = (6.0 / f).max(0.1);
         let mut args = vec![

@@ -143,3 +143,38 @@ fn particle_rig_output_matches_its_schema() {
 fn lowamp_output_matches_its_schema() {
     check("lowamp", &["rigs/lowamp-horizontal.toml"], &["modes_used"]);
 }
+
+/// A tiled bed (packing step 7: 2 × 2 copies of the main scene's shipped bed, healed by one
+/// tap) reports how it was made (`bed_tiles`).
+#[test]
+fn container_output_of_a_tiled_bed_matches_its_schema() {
+    let cache = tempfile::tempdir().unwrap();
+    let cache_set = format!("packing.cache_dir=\"{}\"", cache.path().display());
+    check(
+        "container",
+        &[
+            "rigs/container-vertical-50hz-20k.toml",
+            "--set",
+            "particles.count=800",
+            "--set",
+            "box.inner_size_m=[0.36, 0.24, 0.04]",
+            "--set",
+            "packing.tiles.x=2",
+            "--set",
+            "packing.tiles.y=2",
+            "--set",
+            "packing.tiles.taps=1",
+            "--set",
+            &cache_set,
+            "--set",
+            "shaking.duration_s=0.15",
+            "--set",
+            "shaking.transient_s=0.05",
+        ],
+        &[
+            "bed_tiles.tile_count",
+            "bed_tiles.heal_steps",
+            "points.0.steps",
+        ],
+    );
+}

@@ -98,12 +98,12 @@ impl<L: ContactLaw> Pair<L> {
     }
 }
 
-/// The contact state of one (particle, wall) combination under law `L`.
+/// The contact state of one (particle, wall) combination under law `L`. Whether it may
+/// hold state from the last step is kept apart, in [`World::wall_touching`], so that the
+/// force pass reads a contact's state only while it touches (a large bed's particles are
+/// mostly far from every wall but the floor).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WallContact<L: ContactLaw = LinearLaw> {
-    /// Whether the contact may hold state from the last step (true at build, so that a
-    /// restored state of a contact found open at the first step is released).
-    pub touching: bool,
     /// The normal law's state.
     pub normal: NormalState<L>,
     /// The tangential law's state.
@@ -113,7 +113,6 @@ pub struct WallContact<L: ContactLaw = LinearLaw> {
 impl<L: ContactLaw> Default for WallContact<L> {
     fn default() -> Self {
         Self {
-            touching: true,
             normal: Default::default(),
             tangential: Default::default(),
         }
@@ -507,6 +506,10 @@ pub struct World<L: ContactLaw = LinearLaw> {
     wall_escape: Vec<bool>,
     /// Contact state per (particle, wall), index `i * walls.len() + w`.
     pub wall_contacts: Vec<WallContact<L>>,
+    /// Per (particle, wall): the contact may hold state from the last step (true at build,
+    /// so that a restored state of a contact found open at the first step is released; a
+    /// contact found open is released once and not read again until it touches).
+    pub wall_touching: Vec<bool>,
     /// Box displacement Xₙ, m.
     pub box_x: V3,
     /// Box displacement Xₙ₋₁, m.
@@ -840,6 +843,7 @@ impl<L: ContactLaw> World<L> {
                 .cloned()
                 .collect(),
             wall_contacts: vec![WallContact::default(); n * nw],
+            wall_touching: vec![true; n * nw],
             box_x: V3::zeros(),
             box_x_prev: V3::zeros(),
             pairs: if n >= 2 { Some(Vec::new()) } else { None },
@@ -1001,6 +1005,7 @@ impl<L: ContactLaw> World<L> {
             + self.acc.capacity() * size_of::<Acc>()
             + self.wall_coeffs.capacity() * size_of::<Coeffs<L>>()
             + self.wall_contacts.capacity() * size_of::<WallContact<L>>()
+            + self.wall_touching.capacity()
             + self
                 .pairs
                 .as_ref()
@@ -1328,9 +1333,10 @@ impl<L: ContactLaw> World<L> {
             let (p0, p1) = own.split_at_mut(at(1));
             let (a0, a1) = self.acc.split_at_mut(s1);
             let (w0, w1) = self.wall_contacts.split_at_mut(s1 * nw);
+            let (t0, t1) = self.wall_touching.split_at_mut(s1 * nw);
             let kin = &kin;
-            let mut job0 = move || forces::domain_forces(kin, p0, w0, a0, 0);
-            let mut job1 = move || forces::domain_forces(kin, p1, w1, a1, s1);
+            let mut job0 = move || forces::domain_forces(kin, p0, (w0, t0), a0, 0);
+            let mut job1 = move || forces::domain_forces(kin, p1, (w1, t1), a1, s1);
             let (r0, r1) = if par {
                 rayon::join(job0, job1)
             } else {
@@ -1344,7 +1350,8 @@ impl<L: ContactLaw> World<L> {
                 Ok(s)
             })
         } else {
-            forces::domain_forces(&kin, pairs, &mut self.wall_contacts, &mut self.acc, 0)
+            let walls = (&mut self.wall_contacts[..], &mut self.wall_touching[..]);
+            forces::domain_forces(&kin, pairs, walls, &mut self.acc, 0)
         };
         let fs = match forces {
             Ok(s) => s,

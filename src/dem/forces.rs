@@ -266,6 +266,7 @@ pub(crate) fn pair_forces<L: ContactLaw>(
 pub(crate) fn wall_forces<L: ContactLaw>(
     k: &Kin<'_, L>,
     contacts: &mut [WallContact<L>],
+    touching: &mut [bool],
     acc: &mut [Acc],
     off: usize,
     s: &mut ForceSums,
@@ -291,15 +292,19 @@ pub(crate) fn wall_forces<L: ContactLaw>(
         let (cn, ct) = coeffs;
         let (vi, wi, r) = (*vi, *wi, *r);
         let mine = &mut contacts[li * nw..(li + 1) * nw];
-        for (w, (wall, c)) in k.walls.iter().zip(mine.iter_mut()).enumerate() {
+        let mine_t = &mut touching[li * nw..(li + 1) * nw];
+        for (w, (wall, t)) in k.walls.iter().zip(mine_t.iter_mut()).enumerate() {
             let dw = wall.normal.dot(&rel) - wall.offset;
             if dw < 0.0 && escape[w] {
                 return Err(Fault::ThroughWall { i, w, rel });
             }
             if dw >= r || dw.is_nan() {
-                if c.touching {
-                    // The contact opened this step (see the pair loop).
-                    c.touching = false;
+                if *t {
+                    // The contact opened this step (see the pair loop); its state is
+                    // released and set apart once (`apart` is idempotent), then not read
+                    // again while it stays open.
+                    *t = false;
+                    let c = &mut mine[w];
                     let delta = r - dw;
                     if shear {
                         let m = wall.normal;
@@ -312,10 +317,11 @@ pub(crate) fn wall_forces<L: ContactLaw>(
                         c.tangential = Default::default();
                     }
                     s.spring_n += nlaw.separate(cn, &mut c.normal, delta, dt, &mut s.known);
+                    nlaw.apart(&mut c.normal);
                 }
-                nlaw.apart(&mut c.normal);
                 continue;
             }
+            let c = &mut mine[w];
             let m = wall.normal;
             let delta = r - dw;
             let rp = r - 0.5 * delta;
@@ -323,7 +329,7 @@ pub(crate) fn wall_forces<L: ContactLaw>(
             let un = u.dot(&m);
             let ns = nlaw.step(cn, &mut c.normal, delta, -un, dt, &mut s.known);
             s.spring_n += ns.stored_j;
-            c.touching = true;
+            *t = true;
             s.pw_contacts += 1;
             s.normal_force_sum += ns.force_n.abs();
             let mut f = m * ns.force_n;
@@ -361,14 +367,14 @@ pub(crate) fn wall_forces<L: ContactLaw>(
 pub(crate) fn domain_forces<L: ContactLaw>(
     k: &Kin<'_, L>,
     pairs: &mut [Pair<L>],
-    walls: &mut [WallContact<L>],
+    walls: (&mut [WallContact<L>], &mut [bool]),
     acc: &mut [Acc],
     off: usize,
 ) -> Result<ForceSums, Fault> {
     acc.iter_mut().for_each(|a| *a = Acc::default());
     let mut s = ForceSums::default();
     pair_forces(k, pairs, acc, off, &mut s)?;
-    wall_forces(k, walls, acc, off, &mut s)?;
+    wall_forces(k, walls.0, walls.1, acc, off, &mut s)?;
     Ok(s)
 }
 

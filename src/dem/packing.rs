@@ -28,6 +28,20 @@
 //!    is refused.
 //! 6. **Final rest**: the relaxation criterion again (kinetic energy below the tolerance),
 //!    so the checkpoint is at rest under the shaking phase's own dynamics.
+//! 7. **Tiles** (large beds, `tiles = { x, y, taps }`): steps 1–6 cost a few hundred
+//!    thousand steps whatever the bed's size (2 000 spheres: about 2.5 minutes), too many for
+//!    200 000 spheres. A bed of N spheres in a box Lx × Ly × Lz is instead made of x·y copies
+//!    of the bed of N/(x·y) spheres in the tile Lx/x × Ly/y × Lz (itself found in the shipped
+//!    beds or the cache, or packed by steps 1–6 and cached), each mirrored in x and in y at
+//!    random (seeded: the joined bed is not periodic), side by side. The tiles cannot
+//!    overlap (each lies inside its own tile box) and carry their contact history (mirrored);
+//!    where two tiles meet, the spheres that leant on a side wall lose it, so the joined bed
+//!    is tapped `taps` times by step 4's tap and relaxation and brought to rest (step 6).
+//!    Compacted when the tile was and the last healing tap moved H by less than
+//!    `height_tolerance` · d. The tile's, the joined and the healed packing fractions are
+//!    kept ([`TiledFrom`]). What it leaves out: the healed bed keeps some of the tiles' wall
+//!    ordering along the seams (a directly packed bed of the same size would be slightly
+//!    denser; the README gives the measured figures).
 //!
 //! Reported with the bed ([`BedMetrics`]): H and the packing fraction φ = N·V/(Lx·Ly·H), the
 //! mean particle–particle coordination number from the geometry (centres closer than the
@@ -108,6 +122,28 @@ pub struct PackingSpec {
     /// placement is random, so index blocks mix in space).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub second: Option<SecondSpecies>,
+    /// A large bed made of `x × y` copies of a packed tile (module doc, step 7); `None`:
+    /// packed directly.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tiles: Option<Tiling>,
+}
+
+/// How a large bed is made from tiles (module doc, step 7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tiling {
+    /// Tiles along x (the box's length is split into `x` equal tiles).
+    pub x: u32,
+    /// Tiles along y.
+    pub y: u32,
+    /// Taps of the joined bed (the compaction protocol's tap and relaxation) that heal the
+    /// seams where the tiles' side walls were.
+    #[serde(default = "d_heal_taps")]
+    pub taps: u32,
+}
+
+fn d_heal_taps() -> u32 {
+    3
 }
 
 /// The second species of a mixed bed.
@@ -182,6 +218,7 @@ impl PackingSpec {
             compaction: Compaction::default(),
             lid_height_m: None,
             second: None,
+            tiles: None,
         }
     }
 
@@ -337,6 +374,9 @@ pub struct Bed {
     pub compaction: CompactionLog,
     /// Height, packing fraction, coordination of the prepared bed.
     pub metrics: BedMetrics,
+    /// How a tiled bed was made (step 7); absent for a bed packed directly.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tiled_from: Option<TiledFrom>,
 }
 
 /// The record of the compaction (step 4) and the final rest (steps 5–6).
@@ -396,16 +436,14 @@ impl BedMetrics {
         let radius = |i: usize| radii.get(i).copied().unwrap_or(f64::NAN);
         let mut pp = 0usize;
         let mut worst: f64 = 0.0;
-        for i in 0..pos.len() {
-            for j in i + 1..pos.len() {
-                let d = (pos[j] - pos[i]).norm();
-                let reach = radius(i) + radius(j);
-                if d < reach {
-                    pp += 1;
-                    worst = worst.max((reach - d) / radius(i).min(radius(j)));
-                }
+        for_each_close_pair(pos, radii, |i, j| {
+            let d = (pos[j] - pos[i]).norm();
+            let reach = radius(i) + radius(j);
+            if d < reach {
+                pp += 1;
+                worst = worst.max((reach - d) / radius(i).min(radius(j)));
             }
-        }
+        });
         let mut pw = 0usize;
         for (i, p) in pos.iter().enumerate() {
             for w in walls {
@@ -431,6 +469,65 @@ impl BedMetrics {
             top_m: top,
             lid_gap_m: lid.map(|z| z - top),
             max_overlap_fraction: worst,
+        }
+    }
+}
+
+/// Call `f(i, j)` (i < j) for every pair of centres that may be closer than the sum of
+/// their radii: each centre is binned in cubic cells of the largest diameter, so only its
+/// own and the 26 neighbouring cells are searched (O(N) instead of all N²/2 pairs; a
+/// 200 000-sphere bed is checked in well under a second). Pairs that are not close may be
+/// passed too; `f` decides. Centres that are not finite fall in one cell, so no pair of
+/// them is missed.
+fn for_each_close_pair(pos: &[V3], radii: &[f64], mut f: impl FnMut(usize, usize)) {
+    let rmax = radii.iter().cloned().fold(0.0, f64::max);
+    let cell = 2.0 * rmax;
+    if !(cell > 0.0 && cell.is_finite()) {
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                f(i, j);
+            }
+        }
+        return;
+    }
+    let key = |p: &V3| -> [i64; 3] {
+        std::array::from_fn(|k| {
+            let c = (p[k] / cell).floor();
+            if c.is_finite() {
+                c.clamp(-1e15, 1e15) as i64
+            } else {
+                i64::MIN
+            }
+        })
+    };
+    let mut grid: std::collections::HashMap<[i64; 3], Vec<u32>> = std::collections::HashMap::new();
+    for (i, p) in pos.iter().enumerate() {
+        grid.entry(key(p)).or_default().push(i as u32);
+    }
+    for (i, p) in pos.iter().enumerate() {
+        let c = key(p);
+        if c.contains(&i64::MIN) {
+            // Not finite: compare with every other non-finite centre (its own cell).
+            for &j in &grid[&c] {
+                if j as usize > i {
+                    f(i, j as usize);
+                }
+            }
+            continue;
+        }
+        for dz in -1..=1 {
+            for dy in -1..=1 {
+                for dx in -1..=1 {
+                    let n = [c[0] + dx, c[1] + dy, c[2] + dz];
+                    if let Some(v) = grid.get(&n) {
+                        for &j in v {
+                            if j as usize > i {
+                                f(i, j as usize);
+                            }
+                        }
+                    }
+                }
+            }
         }
     }
 }
@@ -609,6 +706,25 @@ fn relax(w: &mut World, limit: f64, max_s: f64) -> Result<bool> {
     Ok(kinetic_j(w) < limit)
 }
 
+/// One tap of the compaction protocol (step 4) and the relaxation after it; returns the
+/// equivalent bed height H = 2 z̄ at rest.
+fn tap(world: &mut World, c: &Compaction, ke_limit: f64) -> Result<f64> {
+    let omega = 2.0 * std::f64::consts::PI * c.tap_frequency_hz;
+    let tap = Tap {
+        t0: world.time,
+        amplitude_m: c.tap_acceleration_g * G / (omega * omega),
+        omega,
+    };
+    let mut drive = Prescribed(&tap);
+    let nt = (2.0 * std::f64::consts::PI / omega / world.dt).ceil() as u64 + 1;
+    for _ in 0..nt {
+        world.step(&mut drive)?;
+    }
+    world.set_box(V3::zeros(), V3::zeros());
+    relax(world, ke_limit, c.relax_max_s)?;
+    Ok(2.0 * mean_z(world))
+}
+
 fn mean_z(w: &World) -> f64 {
     w.pos.iter().map(|p| p.z).sum::<f64>() / w.pos.len().max(1) as f64
 }
@@ -616,6 +732,9 @@ fn mean_z(w: &World) -> f64 {
 /// Prepare a bed by the protocol of the module doc (steps 1–6).
 pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     spec.check_fits()?;
+    if let Some(tile) = spec.tile_spec()? {
+        return heal(join_tiles(spec, &pack(&tile)?)?);
+    }
     let positions = place(spec)?;
     let n = positions.len();
     let walls = box_walls(spec.inner_size_m, None);
@@ -696,22 +815,9 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     let mut heights_m: Vec<f64> = Vec::new();
     let mut converged = false;
     let mut final_drift_d = None;
-    let omega = 2.0 * std::f64::consts::PI * c.tap_frequency_hz;
     let win = c.window_taps.max(1) as usize;
     for _ in 0..c.max_taps {
-        let tap = Tap {
-            t0: world.time,
-            amplitude_m: c.tap_acceleration_g * G / (omega * omega),
-            omega,
-        };
-        let mut drive = Prescribed(&tap);
-        let nt = (2.0 * std::f64::consts::PI / omega / world.dt).ceil() as u64 + 1;
-        for _ in 0..nt {
-            world.step(&mut drive)?;
-        }
-        world.set_box(V3::zeros(), V3::zeros());
-        relax(&mut world, ke_limit, c.relax_max_s)?;
-        heights_m.push(2.0 * mean_z(&world));
+        heights_m.push(tap(&mut world, c, ke_limit)?);
         let k = heights_m.len();
         if k > win {
             let drift = (heights_m[k - 1] - heights_m[k - 1 - win]).abs() / d;
@@ -790,6 +896,7 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
             at_rest,
         },
         metrics,
+        tiled_from: None,
     };
     bed.check(spec).map_err(|m| {
         invalid(format!(
@@ -831,12 +938,314 @@ fn relid(w: &World, walls: Vec<Wall>, escape: Vec<Wall>) -> Result<World> {
     for i in 0..n {
         for k in 0..nw_old.min(nw) {
             w2.wall_contacts[i * nw + k] = w.wall_contacts[i * nw_old + k];
+            w2.wall_touching[i * nw + k] = w.wall_touching[i * nw_old + k];
         }
     }
     w2.time = w.time;
     w2.steps = w.steps;
     w2.reset_ledger();
     Ok(w2)
+}
+
+/// How a tiled bed was made (module doc, step 7).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TiledFrom {
+    /// The tile's spec hash (its checkpoint `bed-<count>-<hash>.json`).
+    pub tile_key: String,
+    /// Spheres per tile.
+    pub tile_count: usize,
+    /// The tile's own metrics (packed directly by steps 1–6).
+    pub tile_metrics: BedMetrics,
+    /// The tile's compaction met its height criterion.
+    pub tile_converged: bool,
+    /// The joined bed before healing (seams where the tiles' side walls were).
+    pub joined_metrics: BedMetrics,
+    /// Which tiles are mirrored in x and in y (row by row, x fastest).
+    pub mirrored: Vec<[bool; 2]>,
+    /// Steps of the healing taps and rest of the joined bed.
+    pub heal_steps: u64,
+}
+
+impl PackingSpec {
+    /// The spec of the tile a tiled bed is made of: count/(x·y) spheres (and of the second
+    /// species) in a box of (Lx/x, Ly/y, Lz); `Ok(None)` for a bed packed directly. Refused
+    /// (naming `packing.tiles`) when the counts do not divide.
+    pub fn tile_spec(&self) -> Result<Option<PackingSpec>> {
+        let Some(t) = self.tiles else {
+            return Ok(None);
+        };
+        let k = t.x as usize * t.y as usize;
+        if t.x == 0 || t.y == 0 {
+            return Err(invalid("tiled bed: x and y must be at least 1"));
+        }
+        if !self.count.is_multiple_of(k) {
+            return Err(invalid(format!(
+                "tiled bed: {} spheres do not split into {} × {} equal tiles",
+                self.count, t.x, t.y
+            )));
+        }
+        let mut tile = self.clone();
+        tile.tiles = None;
+        tile.count = self.count / k;
+        // L/x to 12 significant digits, so that a box written as 5.69 m in 10 tiles asks
+        // for the tile written as 0.569 m (5.69/10 is 0.5690000000000001 in binary).
+        let side = |l: f64, k: u32| -> f64 {
+            let v = l / k as f64;
+            format!("{v:.11e}").parse().unwrap_or(v)
+        };
+        tile.inner_size_m = [
+            side(self.inner_size_m[0], t.x),
+            side(self.inner_size_m[1], t.y),
+            self.inner_size_m[2],
+        ];
+        if self.second.is_some() && tile.second_count() * k != self.second_count() {
+            return Err(invalid(format!(
+                "tiled bed: the second species' {} spheres do not split into {k} tiles of \
+                 {} (round(fraction × {}))",
+                self.second_count(),
+                tile.second_count(),
+                tile.count
+            )));
+        }
+        Ok(Some(tile))
+    }
+}
+
+/// Mirror a polar vector (position offsets, velocities, normals, forces) in x and/or y.
+fn mirror(v: V3, m: [bool; 2]) -> V3 {
+    let s = |b: bool| if b { -1.0 } else { 1.0 };
+    V3::new(s(m[0]) * v.x, s(m[1]) * v.y, v.z)
+}
+
+/// Mirror an axial vector (a spin): a reflection x → −x keeps ωx and flips ωy, ωz.
+fn mirror_axial(w: V3, m: [bool; 2]) -> V3 {
+    let s = |b: bool| if b { -1.0 } else { 1.0 };
+    V3::new(s(m[1]) * w.x, s(m[0]) * w.y, s(m[0]) * s(m[1]) * w.z)
+}
+
+/// Step 7, the join: `x × y` copies of `tile` side by side, each mirrored in x and y at
+/// random (seeded by the spec's seed, so the bed is not periodic), numbered species by
+/// species and tile by tile (row by row), so that a tile is a compact index range, and
+/// within a tile along a Morton curve ([`super::forces::morton_order`]). Pair
+/// contact histories are carried (indices shifted, normals and shear forces mirrored);
+/// a wall contact's shear force is kept for the outer walls only — a tile's side wall that
+/// becomes a seam is gone. Velocities and spins are the tile's (mirrored).
+pub fn join_tiles(spec: &PackingSpec, tile: &Bed) -> Result<Bed> {
+    let tspec = spec
+        .tile_spec()?
+        .ok_or_else(|| invalid("join_tiles: the spec has no tiles"))?;
+    tile.check(&tspec)
+        .map_err(|m| invalid(format!("the tile bed is unusable: {m}")))?;
+    let t = spec.tiles.unwrap_or(Tiling {
+        x: 1,
+        y: 1,
+        taps: 0,
+    });
+    let (nx, ny) = (t.x as usize, t.y as usize);
+    let nt = tspec.count;
+    let [tlx, tly, _] = tspec.inner_size_m;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(spec.seed ^ 0x7469_6c65);
+    let mirrored: Vec<[bool; 2]> = (0..nx * ny).map(|_| [rng.gen(), rng.gen()]).collect();
+    // New index of (tile k, sphere i): species 0 of every tile, then species 1; within a
+    // tile and species, along a Morton curve of the tile's centres (a packed tile is
+    // numbered in random placement order; neighbours close in memory keep a large bed's
+    // force pass in cache).
+    let species: Vec<u8> = tspec.species();
+    let n0 = species.iter().filter(|&&s| s == 0).count();
+    let morton = super::forces::morton_order(&tile.positions, 2.0 * tspec.max_radius_m());
+    let mut order: Vec<usize> = Vec::with_capacity(nt);
+    for sp in 0..2u8 {
+        order.extend(morton.iter().copied().filter(|&i| species[i] == sp));
+    }
+    let mut rank = vec![0usize; nt];
+    for (r, &i) in order.iter().enumerate() {
+        rank[i] = r;
+    }
+    let index = |k: usize, i: usize| -> usize {
+        let r = rank[i];
+        if r < n0 {
+            k * n0 + r
+        } else {
+            nx * ny * n0 + k * (nt - n0) + (r - n0)
+        }
+    };
+    let n = spec.count;
+    let nw = 5 + usize::from(spec.lid_height_m.is_some());
+    let mut positions = vec![V3::zeros(); n];
+    let mut velocities = vec![V3::zeros(); n];
+    let mut omegas = vec![V3::zeros(); n];
+    let mut wall_fs = vec![V3::zeros(); n * nw];
+    let mut pairs = Vec::with_capacity(tile.pairs.len() * nx * ny);
+    for b in 0..ny {
+        for a in 0..nx {
+            let k = b * nx + a;
+            let m = mirrored[k];
+            let origin = V3::new(a as f64 * tlx, b as f64 * tly, 0.0);
+            for i in 0..nt {
+                let p = tile.positions[i];
+                let local = V3::new(
+                    if m[0] { tlx - p.x } else { p.x },
+                    if m[1] { tly - p.y } else { p.y },
+                    p.z,
+                );
+                let q = index(k, i);
+                positions[q] = origin + local;
+                velocities[q] = mirror(tile.velocities[i], m);
+                omegas[q] = mirror_axial(tile.omegas[i], m);
+                // Walls: floor, x = 0, x = Lx, y = 0, y = Ly, (lid).
+                for w in 0..nw {
+                    let big = match w {
+                        1 | 2 => {
+                            let low = (w == 1) != m[0];
+                            let outer = if low { a == 0 } else { a == nx - 1 };
+                            outer.then_some(if low { 1 } else { 2 })
+                        }
+                        3 | 4 => {
+                            let low = (w == 3) != m[1];
+                            let outer = if low { b == 0 } else { b == ny - 1 };
+                            outer.then_some(if low { 3 } else { 4 })
+                        }
+                        _ => Some(w),
+                    };
+                    if let Some(bw) = big {
+                        wall_fs[q * nw + bw] = mirror(tile.wall_fs[i * nw + w], m);
+                    }
+                }
+            }
+            for p in &tile.pairs {
+                let (i, j) = (index(k, p.i as usize), index(k, p.j as usize));
+                let mut q = *p;
+                q.n = mirror(p.n, m);
+                q.tangential.fs = mirror(p.tangential.fs, m);
+                // A pair is stored with i < j, its normal from i to j and its shear force
+                // the force on j: renumbered the other way round, both change sign.
+                if i < j {
+                    (q.i, q.j) = (i as u32, j as u32);
+                } else {
+                    (q.i, q.j) = (j as u32, i as u32);
+                    q.n = -q.n;
+                    q.tangential.fs = -q.tangential.fs;
+                }
+                pairs.push(q);
+            }
+        }
+    }
+    pairs.sort_unstable_by_key(|p| (p.i, p.j));
+    let walls = box_walls(spec.inner_size_m, spec.lid_height_m);
+    let radii = spec.radii();
+    let metrics = BedMetrics::of(&positions, &radii, spec.inner_size_m, &walls);
+    Ok(Bed {
+        spec: spec.clone(),
+        positions,
+        velocities,
+        omegas,
+        pairs,
+        wall_fs,
+        unbalanced_ratio: tile.unbalanced_ratio,
+        mean_unbalanced_force_n: tile.mean_unbalanced_force_n,
+        mean_contact_force_n: tile.mean_contact_force_n,
+        steps: tile.steps,
+        bed_top_m: metrics.top_m,
+        compaction: tile.compaction.clone(),
+        tiled_from: Some(TiledFrom {
+            tile_key: tspec.key_hash(),
+            tile_count: nt,
+            tile_metrics: tile.metrics,
+            tile_converged: tile.compaction.converged,
+            joined_metrics: metrics,
+            mirrored,
+            heal_steps: 0,
+        }),
+        metrics,
+    })
+}
+
+/// Step 7, the heal: the joined bed is tapped `tiles.taps` times by the compaction
+/// protocol's tap (step 4, relaxing without local damping after each) and brought to rest
+/// (step 6), so that spheres that leant on a tile's side wall settle into the seam.
+pub fn heal(joined: Bed) -> Result<Bed> {
+    let spec = joined.spec.clone();
+    let taps = spec.tiles.map_or(0, |t| t.taps);
+    let walls = box_walls(spec.inner_size_m, spec.lid_height_m);
+    let escape = escape_planes(
+        &walls,
+        spec.lid_height_m
+            .is_none()
+            .then_some(spec.inner_size_m[2] * 10.0 + 1.0),
+    );
+    let mut world = joined.world(walls.clone(), escape, Some(spec.time_step_s))?;
+    world.phase = "packing";
+    world.skin = 0.1 * spec.max_radius_m();
+    world.local_damping = 0.0;
+    let n = spec.count;
+    let c = &spec.compaction;
+    let (d, m_mean) = spec.mean_diameter_mass();
+    let ke_limit = c.kinetic_tolerance * n as f64 * m_mean * G * d;
+    let mut log = joined.compaction.clone();
+    let before = 2.0 * mean_z(&world);
+    let mut heights = Vec::new();
+    let mut bar = crate::progress::Progress::new("healing tiles", taps as u64 + 1, "taps");
+    for k in 0..taps {
+        bar.set(k as u64);
+        heights.push(tap(&mut world, c, ke_limit)?);
+    }
+    bar.set(taps as u64);
+    let at_rest = relax(&mut world, ke_limit, c.relax_max_s.max(1.0))?;
+    let radii = spec.radii();
+    let metrics = BedMetrics::of(&world.pos, &radii, spec.inner_size_m, &walls);
+    let st = world.stats;
+    // Converged: the tile's compaction converged and the last heal tap moved H by less
+    // than the height tolerance (the tile's criterion allows that drift over a window of
+    // taps; here it is asked of one).
+    let last_drift = heights
+        .len()
+        .checked_sub(2)
+        .map(|k| (heights[k + 1] - heights[k]).abs() / d)
+        .or_else(|| heights.last().map(|h| (h - before).abs() / d));
+    log.converged = log.converged && last_drift.is_none_or(|x| x < c.height_tolerance);
+    log.height_before_m = before;
+    log.taps = heights.len() as u32;
+    log.heights_m = heights;
+    log.final_drift_d = last_drift;
+    log.final_kinetic_j = kinetic_j(&world);
+    log.kinetic_limit_j = ke_limit;
+    log.at_rest = at_rest;
+    let mut from = joined.tiled_from.clone();
+    if let Some(f) = from.as_mut() {
+        f.heal_steps = world.steps;
+    }
+    let bed = Bed {
+        positions: world.pos.clone(),
+        velocities: world.vel.clone(),
+        omegas: world.omega.clone(),
+        pairs: world
+            .pairs
+            .as_ref()
+            .map(|p| p.iter().filter(|p| p.touching).map(Pair::history).collect())
+            .unwrap_or_default(),
+        wall_fs: world
+            .wall_contacts
+            .iter()
+            .map(|c| c.tangential.fs)
+            .collect(),
+        unbalanced_ratio: st.unbalanced_ratio(n),
+        mean_unbalanced_force_n: st.unbalanced_force_sum_n / n.max(1) as f64,
+        mean_contact_force_n: st.mean_contact_force_n(),
+        steps: joined.steps + world.steps,
+        bed_top_m: metrics.top_m,
+        compaction: log,
+        tiled_from: from,
+        metrics,
+        spec,
+    };
+    bed.check(&bed.spec).map_err(|m| {
+        invalid(format!(
+            "the healed tiled bed is unusable (not cached): {m}; its packing fraction is {:.3}",
+            bed.metrics.packing_fraction
+        ))
+    })?;
+    Ok(bed)
 }
 
 /// Where the checkpoint for `spec` lives in `dir`.
@@ -917,7 +1326,11 @@ pub fn find_or_pack(spec: &PackingSpec, shipped: Option<&Path>, cache: &Path) ->
             Err(why) => notes.push(format!("{kind} {} not used: {why}", path.display())),
         }
     }
-    let bed = pack(spec)?;
+    let bed = match spec.tile_spec()? {
+        // The tile comes from the shipped beds or the cache too (and is cached when packed).
+        Some(tile) => heal(join_tiles(spec, &find_or_pack(&tile, shipped, cache)?.bed)?)?,
+        None => pack(spec)?,
+    };
     let file = bed_path(cache, spec);
     save(&bed, &file)?;
     Ok(Loaded {

@@ -74,8 +74,8 @@ impl BedSampler {
             }
         }
         let nw = w.walls.len();
-        for (k, c) in w.wall_contacts.iter().enumerate() {
-            if let (true, Some(i)) = (c.touching, k.checked_div(nw)) {
+        for (k, &t) in w.wall_touching.iter().enumerate() {
+            if let (true, Some(i)) = (t, k.checked_div(nw)) {
                 self.touched[i] = true;
             }
         }

@@ -89,6 +89,23 @@ pub fn report(res: &ContainerResult) -> Report {
             }
         ),
     );
+    if let Some(t) = &res.bed_tiles {
+        r.row_text(
+            "  tiled bed (packing step 7)",
+            format!(
+                "{} × {} mirrored tiles of {} spheres (tile: packing fraction {:.4}, \
+                 coordination {:.3}); joined bed {:.4}; healed by {} taps ({} steps)",
+                t.tiles[0],
+                t.tiles[1],
+                t.tile_count,
+                t.tile_packing_fraction,
+                t.tile_coordination_number,
+                t.joined_packing_fraction,
+                t.heal_taps,
+                t.heal_steps
+            ),
+        );
+    }
     r.row(
         "  bed height H = 2 × mean centre height",
         res.bed.bed_height_m,

@@ -167,6 +167,25 @@ pub struct BedCompaction {
     pub final_kinetic_j: f64,
 }
 
+/// A tiled bed's making: the tile, the joined bed before healing, the healing.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BedTiles {
+    /// Tiles along x and y.
+    pub tiles: [u32; 2],
+    /// Spheres per tile.
+    pub tile_count: usize,
+    /// The tile's packing fraction (packed directly).
+    pub tile_packing_fraction: f64,
+    /// The tile's coordination number.
+    pub tile_coordination_number: f64,
+    /// The joined bed's packing fraction before healing.
+    pub joined_packing_fraction: f64,
+    /// Healing taps.
+    pub heal_taps: u32,
+    /// Healing steps (taps and rest).
+    pub heal_steps: u64,
+}
+
 /// Result of a container scene.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ContainerResult {
@@ -198,6 +217,10 @@ pub struct ContainerResult {
     pub bed: crate::dem::packing::BedMetrics,
     /// How its compaction went.
     pub bed_compaction: BedCompaction,
+    /// How a tiled bed was made ([`crate::dem::packing`] step 7); absent for a bed packed
+    /// directly.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bed_tiles: Option<BedTiles>,
     /// Where the reference values come from, if the scene gives any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_source: Option<String>,

@@ -6,7 +6,7 @@
 
 use super::contact_law::Laws;
 use super::drive::{empty_run, instrument, Drive};
-use super::result::{BedCompaction, ContainerResult, HalvedPoint, PointResult};
+use super::result::{BedCompaction, BedTiles, ContainerResult, HalvedPoint, PointResult};
 use super::spec::{packing_spec, points, ContainerScene, DriveMode, Lid, ShakePoint};
 use crate::contact::ContactLaw;
 use crate::dem::engine::{Wall, World};
@@ -580,6 +580,20 @@ pub fn run(s: &ContainerScene, o: &PointOptions, halve_dt: bool) -> Result<Conta
             at_rest: prep.bed.compaction.at_rest,
             final_kinetic_j: prep.bed.compaction.final_kinetic_j,
         },
+        bed_tiles: prep
+            .bed
+            .tiled_from
+            .as_ref()
+            .zip(prep.bed.spec.tiles)
+            .map(|(f, t)| BedTiles {
+                tiles: [t.x, t.y],
+                tile_count: f.tile_count,
+                tile_packing_fraction: f.tile_metrics.packing_fraction,
+                tile_coordination_number: f.tile_metrics.coordination_number,
+                joined_packing_fraction: f.joined_metrics.packing_fraction,
+                heal_taps: t.taps,
+                heal_steps: f.heal_steps,
+            }),
         reference_source: s.reference.as_ref().map(|r| r.source.clone()),
         points,
         run_time_s: sw.seconds(),

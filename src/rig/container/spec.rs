@@ -182,6 +182,11 @@ pub struct PackingOptions {
     /// contacts then shakes every point from one settled bed; [`super::contact_props`]).
     #[serde(default)]
     pub contacts: Option<super::contact_props::PackingContacts>,
+    /// Make the bed of `x × y` copies of a packed tile (a bed of count/(x·y) spheres in a
+    /// box of (Lx/x, Ly/y, Lz)), joined and healed by `taps` taps ([`crate::dem::packing`],
+    /// step 7): how beds of 20 000 and 200 000 spheres are prepared in minutes.
+    #[serde(default)]
+    pub tiles: Option<crate::dem::packing::Tiling>,
 }
 
 impl Default for PackingOptions {
@@ -199,6 +204,7 @@ impl Default for PackingOptions {
             cache_dir: None,
             compaction: Compaction::default(),
             contacts: None,
+            tiles: None,
         }
     }
 }
@@ -669,6 +675,9 @@ impl ContainerScene {
         if let Err(e) = packing_spec(s).check_fits() {
             return Err(bad("particles.count", e.to_string()));
         }
+        if let Err(e) = packing_spec(s).tile_spec() {
+            return Err(bad("packing.tiles", e.to_string()));
+        }
         let c = &s.packing.compaction;
         for (k, v) in [
             ("tap_acceleration_g", c.tap_acceleration_g),
@@ -778,5 +787,6 @@ pub fn packing_spec(s: &ContainerScene) -> PackingSpec {
                 radius_m: 0.5 * m.diameter_m,
                 mass_kg: m.mass_kg,
             }),
+        tiles: p.tiles,
     }
 }
