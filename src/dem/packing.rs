@@ -851,7 +851,6 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     // Step 6: at rest under the shaking phase's own dynamics.
     let at_rest = relax(&mut world, ke_limit, c.relax_max_s.max(1.0))?;
     steps += world.steps - steps0;
-    let st = world.stats;
     let metrics = BedMetrics::of(&world.pos, &radii, spec.inner_size_m, &walls);
     if metrics.max_overlap_fraction > MAX_OVERLAP_FRACTION {
         return Err(invalid(format!(
@@ -865,39 +864,17 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
             metrics.packing_fraction
         )));
     }
-    let bed = Bed {
-        spec: spec.clone(),
-        positions: world.pos.clone(),
-        velocities: world.vel.clone(),
-        omegas: world.omega.clone(),
-        pairs: world
-            .pairs
-            .as_ref()
-            .map(|p| p.iter().filter(|p| p.touching).map(Pair::history).collect())
-            .unwrap_or_default(),
-        wall_fs: world
-            .wall_contacts
-            .iter()
-            .map(|c| c.tangential.fs)
-            .collect(),
-        unbalanced_ratio: st.unbalanced_ratio(n),
-        mean_unbalanced_force_n: st.unbalanced_force_sum_n / n.max(1) as f64,
-        mean_contact_force_n: st.mean_contact_force_n(),
-        steps,
-        bed_top_m: metrics.top_m,
-        compaction: CompactionLog {
-            taps: heights_m.len() as u32,
-            converged,
-            height_before_m,
-            heights_m,
-            final_drift_d,
-            final_kinetic_j: kinetic_j(&world),
-            kinetic_limit_j: ke_limit,
-            at_rest,
-        },
-        metrics,
-        tiled_from: None,
+    let log = CompactionLog {
+        taps: heights_m.len() as u32,
+        converged,
+        height_before_m,
+        heights_m,
+        final_drift_d,
+        final_kinetic_j: kinetic_j(&world),
+        kinetic_limit_j: ke_limit,
+        at_rest,
     };
+    let bed = Bed::of_world(&world, spec.clone(), steps, log, metrics, None);
     bed.check(spec).map_err(|m| {
         invalid(format!(
             "packing produced an unusable bed (not cached): {m}; its packing fraction is {:.3} \
@@ -1194,7 +1171,6 @@ pub fn heal(joined: Bed) -> Result<Bed> {
     let at_rest = relax(&mut world, ke_limit, c.relax_max_s.max(1.0))?;
     let radii = spec.radii();
     let metrics = BedMetrics::of(&world.pos, &radii, spec.inner_size_m, &walls);
-    let st = world.stats;
     // Converged: the tile's compaction converged and the last heal tap moved H by less
     // than the height tolerance (the tile's criterion allows that drift over a window of
     // taps; here it is asked of one).
@@ -1215,30 +1191,8 @@ pub fn heal(joined: Bed) -> Result<Bed> {
     if let Some(f) = from.as_mut() {
         f.heal_steps = world.steps;
     }
-    let bed = Bed {
-        positions: world.pos.clone(),
-        velocities: world.vel.clone(),
-        omegas: world.omega.clone(),
-        pairs: world
-            .pairs
-            .as_ref()
-            .map(|p| p.iter().filter(|p| p.touching).map(Pair::history).collect())
-            .unwrap_or_default(),
-        wall_fs: world
-            .wall_contacts
-            .iter()
-            .map(|c| c.tangential.fs)
-            .collect(),
-        unbalanced_ratio: st.unbalanced_ratio(n),
-        mean_unbalanced_force_n: st.unbalanced_force_sum_n / n.max(1) as f64,
-        mean_contact_force_n: st.mean_contact_force_n(),
-        steps: joined.steps + world.steps,
-        bed_top_m: metrics.top_m,
-        compaction: log,
-        tiled_from: from,
-        metrics,
-        spec,
-    };
+    let steps = joined.steps + world.steps;
+    let bed = Bed::of_world(&world, spec, steps, log, metrics, from);
     bed.check(&bed.spec).map_err(|m| {
         invalid(format!(
             "the healed tiled bed is unusable (not cached): {m}; its packing fraction is {:.3}",
@@ -1356,6 +1310,44 @@ pub fn save(bed: &Bed, path: &Path) -> Result<()> {
 }
 
 impl Bed {
+    /// The checkpoint of a packing world at rest: its state, touching contacts' history,
+    /// wall shear forces and force balance, with the record of how it was made.
+    fn of_world(
+        world: &World,
+        spec: PackingSpec,
+        steps: u64,
+        compaction: CompactionLog,
+        metrics: BedMetrics,
+        tiled_from: Option<TiledFrom>,
+    ) -> Bed {
+        let n = world.pos.len();
+        let st = world.stats;
+        Bed {
+            spec,
+            positions: world.pos.clone(),
+            velocities: world.vel.clone(),
+            omegas: world.omega.clone(),
+            pairs: world
+                .pairs
+                .as_ref()
+                .map(|p| p.iter().filter(|p| p.touching).map(Pair::history).collect())
+                .unwrap_or_default(),
+            wall_fs: world
+                .wall_contacts
+                .iter()
+                .map(|c| c.tangential.fs)
+                .collect(),
+            unbalanced_ratio: st.unbalanced_ratio(n),
+            mean_unbalanced_force_n: st.unbalanced_force_sum_n / n.max(1) as f64,
+            mean_contact_force_n: st.mean_contact_force_n(),
+            steps,
+            bed_top_m: metrics.top_m,
+            compaction,
+            metrics,
+            tiled_from,
+        }
+    }
+
     /// Check the checkpoint against the spec a run asks for: the same spec, the counts of
     /// every per-sphere list, finite numbers throughout, every centre inside the box (below
     /// the lid when there is one; an open box's bed may rise above the rim by at most one
