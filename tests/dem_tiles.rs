@@ -205,7 +205,7 @@ fn large_scenes_tile_the_smaller_scenes_beds() {
 }
 
 /// The metrics' cell search counts the same touching pairs and the same deepest overlap as
-/// the all-pairs loop written here, on the shipped main bed.
+/// the all-pairs loop (and wall loop) written here, on the shipped main bed.
 #[test]
 fn bed_metrics_cell_search_equals_all_pairs() {
     let doc = SceneDoc::read(&common::root().join("rigs/container-vertical-50hz.toml")).unwrap();
@@ -229,13 +229,20 @@ fn bed_metrics_cell_search_equals_all_pairs() {
             }
         }
     }
-    let m = BedMetrics::of(
-        p,
-        &spec.radii(),
-        spec.inner_size_m,
-        &box_walls(spec.inner_size_m, None),
-    );
+    let pair_worst = worst;
+    // … and the walls' overlaps, as the metrics define the deepest overlap.
+    let walls = box_walls(spec.inner_size_m, None);
+    for x in p {
+        for w in &walls {
+            let gap = w.normal.dot(x) - w.offset - r;
+            if gap < 0.0 {
+                worst = worst.max(-gap / r);
+            }
+        }
+    }
+    let m = BedMetrics::of(p, &spec.radii(), spec.inner_size_m, &walls);
     assert!(pp > 200, "{pp} touching pairs");
+    assert!(pair_worst > 0.0);
     assert_eq!(m.coordination_number, 2.0 * pp as f64 / p.len() as f64);
-    assert!(worst > 0.0 && m.max_overlap_fraction >= worst);
+    assert_eq!(m.max_overlap_fraction, worst);
 }

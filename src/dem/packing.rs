@@ -1009,16 +1009,11 @@ fn mirror_axial(w: V3, m: [bool; 2]) -> V3 {
 /// a wall contact's shear force is kept for the outer walls only — a tile's side wall that
 /// becomes a seam is gone. Velocities and spins are the tile's (mirrored).
 pub fn join_tiles(spec: &PackingSpec, tile: &Bed) -> Result<Bed> {
-    let tspec = spec
-        .tile_spec()?
-        .ok_or_else(|| invalid("join_tiles: the spec has no tiles"))?;
+    let (Some(t), Some(tspec)) = (spec.tiles, spec.tile_spec()?) else {
+        return Err(invalid("join_tiles: the spec has no tiles"));
+    };
     tile.check(&tspec)
         .map_err(|m| invalid(format!("the tile bed is unusable: {m}")))?;
-    let t = spec.tiles.unwrap_or(Tiling {
-        x: 1,
-        y: 1,
-        taps: 0,
-    });
     let (nx, ny) = (t.x as usize, t.y as usize);
     let nt = tspec.count;
     let [tlx, tly, _] = tspec.inner_size_m;
