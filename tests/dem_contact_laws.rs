@@ -261,3 +261,102 @@ fn contact_law_inputs_are_checked() {
     let e = run(&scene_with("hertzian", ""));
     assert!(e.contains("contact_law") && e.contains("kind"), "{e}");
 }
+
+/// A one-arm series E(t) = E_∞ + E_1 e^{−t/τ} (E_0 = 10 MPa, E_∞ = 2 MPa, τ = 1 ms, about
+/// the contact's own duration, so that it leaves a deep dent).
+fn one_arm() -> PronySeries {
+    use grainrig::material::prony::PronyTerm;
+    PronySeries::new(
+        1.0e7,
+        vec![PronyTerm {
+            g: 0.8,
+            tau_s: 1e-3,
+        }],
+    )
+    .unwrap()
+}
+
+/// A Prony wall contact that opens keeps its memory: the dent the sphere leaves recovers at
+/// zero force as free recovery of the one-arm solid prescribes — E_∞ψ + h = 0 with
+/// ḣ = −h/τ + E_1ψ̇, so ψ = δ^{3/2} decays as exp(−t E_∞/(τ E_0)) (analytic) — and a sphere
+/// sent back before the dent has recovered feels no force until it is pressed deeper than
+/// the dent (a fresh contact would push at any overlap). The ledger closes over both
+/// impacts and the recovery between them.
+#[test]
+fn prony_contact_remembers_its_dent_after_opening() {
+    use grainrig::dem::engine::{Prescribed, WALL_RECOVERING};
+    let series = one_arm();
+    let (e_inf, e0, tau) = (2.0e6, 1.0e7, 1e-3);
+    let dt = 1e-6;
+    let law: PronyHertzLaw = Composite {
+        normal: PronyNormal::new(&series, 0.4, true).unwrap(),
+        tangential: grain(1.0e7, 0.0).mindlin(true, 0.0),
+    };
+    let mut w = one_sphere_on_floor(law, dt, 0.0);
+    w.pos[0].z = R;
+    w.vel[0] = V3::new(0.0, 0.0, -0.5);
+    w.reset_ledger();
+    let ke0 = 0.5 * M * 0.25;
+    // First impact, to the step the contact opens.
+    let mut steps = 0;
+    while !(w.pos[0].z > R && w.vel[0].z > 0.0) {
+        w.step(&mut Prescribed(&AtRest)).unwrap();
+        steps += 1;
+        assert!(steps < 100_000, "no rebound");
+    }
+    w.step(&mut Prescribed(&AtRest)).unwrap();
+    assert_eq!(
+        w.wall_touching[0], WALL_RECOVERING,
+        "the open contact remembers"
+    );
+    let dent = |w: &World<PronyHertzLaw>| w.wall_contacts[0].normal.scalars.delta_mat_m;
+    let psi = |d: f64| d * d.sqrt();
+    let (t1, d1) = (w.time, dent(&w));
+    assert!(d1 > 1e-6, "a dent of {d1:e} m is left");
+    // Free recovery over 2 ms (0.4 of its time constant τE_0/E_∞ = 5 ms).
+    w.run_prescribed(&AtRest, 2000).unwrap();
+    let (t2, d2) = (w.time, dent(&w));
+    let measured = psi(d2) / psi(d1);
+    let analytic = (-(t2 - t1) * e_inf / (tau * e0)).exp();
+    println!(
+        "dent {d1:.4e} m → {d2:.4e} m over {:.4} ms: ψ ratio {measured:.6}, analytic {analytic:.6}",
+        (t2 - t1) * 1e3
+    );
+    assert!((measured / analytic - 1.0).abs() < 2e-3);
+    assert_eq!(w.force_on_box, V3::zeros(), "no force while apart");
+    // Send the sphere back at its rebound speed: no force until the overlap passes the dent.
+    let v1 = w.vel[0].z;
+    w.vel[0].z = -v1;
+    let mut felt_at = None;
+    for _ in 0..20_000 {
+        let overlap = R - w.pos[0].z;
+        let recovering_dent = dent(&w);
+        w.step(&mut Prescribed(&AtRest)).unwrap();
+        if w.force_on_box.z.abs() > 0.0 {
+            felt_at = Some((overlap, recovering_dent));
+            break;
+        }
+        assert!(
+            overlap <= recovering_dent + 1e-12,
+            "no force at overlap {overlap:e} m, deeper than the dent {recovering_dent:e} m"
+        );
+    }
+    let (overlap, d) = felt_at.expect("the sphere came back to the wall");
+    println!("second impact: first force at overlap {overlap:.4e} m, dent then {d:.4e} m");
+    assert!(
+        overlap > 0.0 && overlap >= 0.9 * d,
+        "force at {overlap:e} m, dent {d:e} m"
+    );
+    // Through the second impact and away: the ledger books what the two impacts absorbed.
+    w.run_prescribed(&AtRest, 20_000).unwrap();
+    assert!(w.vel[0].z > 0.0 && w.pos[0].z > R);
+    let lost = ke0 - 0.5 * M * w.vel[0].norm_squared();
+    println!(
+        "two impacts: lost {lost:.6e} J, normal viscous {:.6e} J, residual {:.2e} J",
+        w.ledger.viscous_normal_j,
+        w.ledger.residual_j()
+    );
+    assert!(lost > 0.0);
+    assert!((w.ledger.viscous_normal_j / lost - 1.0).abs() < 1e-3);
+    assert!(w.ledger.residual_j().abs() < 1e-4 * lost);
+}

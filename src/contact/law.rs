@@ -190,7 +190,8 @@ pub trait NormalLaw: Copy + Debug + Send + Sync {
 
     /// The contact opened this step at overlap δ ≤ 0: returns the energy the ledger books as
     /// stored in the normal part at this step (work a hereditary law knows it dissipated in
-    /// the step goes into `dissipated`) and leaves the state as [`Self::apart`] does.
+    /// the step goes into `dissipated`) and leaves the state as [`Self::apart`] does, or, for
+    /// a law that [remembers](Self::remembers) its history, recovering ([`Self::recover`]).
     fn separate(
         &self,
         c: &Self::Coeffs,
@@ -200,8 +201,34 @@ pub trait NormalLaw: Copy + Debug + Send + Sync {
         dissipated: &mut Dissipation,
     ) -> f64;
 
-    /// The pair is listed (a neighbour) but not touching this step.
+    /// The pair is listed (a neighbour) but not touching this step, and its state holds no
+    /// memory ([`Self::remembers`] is false): set it to that of a contact known to be apart.
     fn apart(&self, s: &mut Self::State);
+
+    /// Whether an open contact's state still holds memory that must go on evolving while it
+    /// is apart — a hereditary law's dent recovering at zero force. The engine then calls
+    /// [`Self::recover`] at every step the contact stays open (and listed), instead of
+    /// [`Self::apart`]. Default: no memory survives opening.
+    #[inline(always)]
+    fn remembers(&self, _s: &Self::State) -> bool {
+        false
+    }
+
+    /// One step of an open contact that [remembers](Self::remembers), at geometric overlap
+    /// δ ≤ 0: the memory evolves at zero force (work the law dissipates goes into
+    /// `dissipated`; the ledger books no stored energy for an open contact), and is dropped
+    /// as [`Self::apart`] does once nothing of it is left. Default: [`Self::apart`].
+    #[inline(always)]
+    fn recover(
+        &self,
+        _c: &Self::Coeffs,
+        s: &mut Self::State,
+        _overlap_m: f64,
+        _dt_s: f64,
+        _dissipated: &mut Dissipation,
+    ) {
+        self.apart(s);
+    }
 
     /// Elastic energy stored at overlap δ with state `s`, as a state function (J): what the
     /// ledger takes when it is reset from positions and stored forces.
@@ -403,19 +430,20 @@ impl<L: ContactLaw> Contact<L> {
         let (cn, ct) = &self.coeffs;
         if overlap_m <= 0.0 {
             let mut stored_j = 0.0;
+            let nlaw = self.law.normal();
             if self.touching {
                 self.touching = false;
-                stored_j =
-                    self.law
-                        .normal()
-                        .separate(cn, &mut self.normal, overlap_m, dt_s, &mut d);
+                stored_j = nlaw.separate(cn, &mut self.normal, overlap_m, dt_s, &mut d);
                 if self.law.tangential().active() {
                     self.law
                         .tangential()
                         .separate(ct, &mut self.tangential, &v_s, dt_s, &mut d);
                 }
+            } else if nlaw.remembers(&self.normal) {
+                nlaw.recover(cn, &mut self.normal, overlap_m, dt_s, &mut d);
+            } else {
+                nlaw.apart(&mut self.normal);
             }
-            self.law.normal().apart(&mut self.normal);
             return ContactStep {
                 normal_force_n: 0.0,
                 shear_force: V3::zeros(),

@@ -148,6 +148,24 @@ impl<N: NormalLaw> NormalLaw for MixedNormal<N> {
         self.parts[0].apart(s);
     }
 
+    #[inline(always)]
+    fn remembers(&self, s: &N::State) -> bool {
+        // A part's memory test reads only the state, the same for every part of a family.
+        self.parts[0].remembers(s)
+    }
+
+    fn recover(
+        &self,
+        c: &Self::Coeffs,
+        s: &mut N::State,
+        overlap_m: f64,
+        dt_s: f64,
+        dissipated: &mut Dissipation,
+    ) {
+        self.part(c)
+            .recover(&c.coeffs, s, overlap_m, dt_s, dissipated)
+    }
+
     fn stored_energy(&self, c: &Self::Coeffs, s: &N::State, overlap_m: f64) -> f64 {
         self.part(c).stored_energy(&c.coeffs, s, overlap_m)
     }

@@ -346,6 +346,11 @@ impl PronyHertz {
     }
 }
 
+/// An open DEM contact whose dent is shallower than this (m) has recovered: its memory is
+/// dropped and the pair costs no more than any open pair (a hundredth of an atomic
+/// spacing: no force a re-contact could feel).
+pub const DENT_FORGET_M: f64 = 1e-12;
+
 /// Most Prony arms a DEM contact carries: its state is a fixed-size array, so the contact
 /// table stays flat (the thesis's series have 20 terms; the materials fit defaults to 20).
 pub const DEM_MAX_ARMS: usize = 32;
@@ -360,10 +365,13 @@ pub const DEM_MAX_ARMS: usize = 32;
 /// dissipation (work − ΔU per step, module docs) as normal viscous work. The ledger's
 /// stored energy is the staggered form of [`StaggeredSpring`] less that dissipation, so its
 /// change is exactly the work the leapfrog does on the contact; it differs from U by a
-/// half-step boundary term. A contact that opens forgets its memory (the dent it leaves
-/// recovers at zero force; a pair that meets again starts relaxed): a simplification
-/// against the drop test's free recovery, which only matters for re-contacts within the
-/// slow arms' relaxation times. A bed built on a checkpoint packed under another law
+/// half-step boundary term. A contact that opens keeps its memory: the dent it leaves
+/// recovers at zero force, step by step while the pair stays in the neighbour list
+/// ([`NormalLaw::recover`], the drop test's free recovery), and a sphere that comes back
+/// before the dent has recovered feels no force until it is pressed deeper than the dent,
+/// then the stiffer, still-relaxing material. The memory is dropped once the dent is
+/// shallower than [`DENT_FORGET_M`], or when the pair leaves the neighbour list (its
+/// spheres more than the Verlet skin apart). A bed built on a checkpoint packed under another law
 /// starts with every contact fully relaxed at its overlap ([`NormalLaw::settled`]).
 ///
 /// Its stiffness for the time-step limit is the step's own incremental one,
@@ -456,6 +464,19 @@ impl PronyNormal {
         }
     }
 
+    /// After the contact opened: the ledger's staggered energy starts again from a contact
+    /// known to be apart, the memory is kept while the dent recovers and dropped after.
+    #[inline(always)]
+    fn release(&self, s: &mut PronyState) {
+        use crate::contact::law::NormalLaw;
+        if self.remembers(s) {
+            s.booked = Default::default();
+            s.booked.delta_prev = 0.0;
+        } else {
+            self.apart(s);
+        }
+    }
+
     /// The per-step factors at `dt_s` (cached by [`NormalLaw::prepare`]).
     fn set_factors(&mut self, dt_s: f64) {
         let n = self.arms;
@@ -531,7 +552,8 @@ impl crate::contact::law::NormalLaw for PronyNormal {
         }
     }
 
-    /// The last step at δ ≤ 0 (its work booked), then the memory is dropped.
+    /// The last step at δ ≤ 0 (its work booked): the sphere leaves the dent, which goes on
+    /// recovering at zero force ([`Self::recover`]) while the pair stays listed.
     fn separate(
         &self,
         c: &PronyCoeffs,
@@ -548,7 +570,7 @@ impl crate::contact::law::NormalLaw for PronyNormal {
             s.booked
                 .book(overlap_m, 0.0, s.scalars.energy_j, v.dissipated_j)
         };
-        self.apart(s);
+        self.release(s);
         e
     }
 
@@ -558,6 +580,32 @@ impl crate::contact::law::NormalLaw for PronyNormal {
             *s = PronyState::default();
             s.booked.delta_prev = 0.0;
         }
+    }
+
+    /// A dent deeper than [`DENT_FORGET_M`] is still recovering.
+    #[inline(always)]
+    fn remembers(&self, s: &PronyState) -> bool {
+        s.scalars.delta_mat_m > DENT_FORGET_M
+    }
+
+    /// Free recovery at zero force (module docs): the arms relax, the dent ψ follows
+    /// E_∞ψ + Σh_i = 0 (for one arm ψ ∝ exp(−t E_∞/(τ E_0))). No work is done on the open
+    /// contact and its recoverable energy stays zero, so what it books is zero up to
+    /// rounding. The geometric overlap is held at 0, so a sphere that comes back starts its
+    /// work trapezoid at the undeformed surface, as a fresh contact does.
+    #[inline]
+    fn recover(
+        &self,
+        c: &PronyCoeffs,
+        s: &mut PronyState,
+        overlap_m: f64,
+        dt_s: f64,
+        dissipated: &mut crate::contact::law::Dissipation,
+    ) {
+        let v = self.run(c, s, overlap_m.min(0.0), dt_s);
+        dissipated.normal_viscous_j += v.dissipated_j;
+        s.scalars.delta_geo_m = 0.0;
+        self.release(s);
     }
 
     fn stored_energy(&self, c: &PronyCoeffs, s: &PronyState, overlap_m: f64) -> f64 {

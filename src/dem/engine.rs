@@ -13,7 +13,9 @@
 //! on a its opposite. A wall has an inward unit normal m and plays the role of a.
 
 use super::forces::{self, Acc, Fault, ForceSums, Kin};
-pub use super::forces::{DOMAINS, PARALLEL_MIN_PARTICLES};
+pub use super::forces::{
+    DOMAINS, PARALLEL_MIN_PARTICLES, WALL_APART, WALL_RECOVERING, WALL_TOUCHING,
+};
 use super::ledger::Ledger;
 use super::motion::Motion;
 use super::params::{ContactOptions, PairParams, ShearRotation};
@@ -506,10 +508,12 @@ pub struct World<L: ContactLaw = LinearLaw> {
     wall_escape: Vec<bool>,
     /// Contact state per (particle, wall), index `i * walls.len() + w`.
     pub wall_contacts: Vec<WallContact<L>>,
-    /// Per (particle, wall): the contact may hold state from the last step (true at build,
-    /// so that a restored state of a contact found open at the first step is released; a
-    /// contact found open is released once and not read again until it touches).
-    pub wall_touching: Vec<bool>,
+    /// Per (particle, wall): [`WALL_TOUCHING`] when the contact touched at the last step or
+    /// may hold state from it (every contact at build, so that a restored state of a
+    /// contact found open at the first step is released), [`WALL_RECOVERING`] while it is
+    /// open and its law's memory recovers, [`WALL_APART`] when it is open and holds nothing
+    /// (its state is then not read until it touches).
+    pub wall_touching: Vec<u8>,
     /// Box displacement Xₙ, m.
     pub box_x: V3,
     /// Box displacement Xₙ₋₁, m.
@@ -843,7 +847,7 @@ impl<L: ContactLaw> World<L> {
                 .cloned()
                 .collect(),
             wall_contacts: vec![WallContact::default(); n * nw],
-            wall_touching: vec![true; n * nw],
+            wall_touching: vec![WALL_TOUCHING; n * nw],
             box_x: V3::zeros(),
             box_x_prev: V3::zeros(),
             pairs: if n >= 2 { Some(Vec::new()) } else { None },

@@ -43,6 +43,14 @@ pub const PARALLEL_MIN_PARTICLES: usize = 2000;
 /// that the result does not depend on the thread count.
 pub const DOMAINS: usize = 2;
 
+/// A (particle, wall) contact that is open and holds no state ([`World::wall_touching`](super::engine::World::wall_touching)).
+pub const WALL_APART: u8 = 0;
+/// A (particle, wall) contact that touched at the last step (or may hold restored state).
+pub const WALL_TOUCHING: u8 = 1;
+/// A (particle, wall) contact that is open while its law's memory recovers
+/// ([`NormalLaw::remembers`]).
+pub const WALL_RECOVERING: u8 = 2;
+
 /// Per-particle force accumulators of one step.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Acc {
@@ -194,8 +202,13 @@ pub(crate) fn pair_forces<L: ContactLaw>(
                     p.tangential = Default::default();
                 }
                 s.spring_n += nlaw.separate(cn, &mut p.normal, rsum - dist, dt, &mut s.known);
+            } else if nlaw.remembers(&p.normal) {
+                // A hereditary contact's dent recovering while the pair stays listed.
+                let overlap = rsum - dist2.sqrt();
+                nlaw.recover(&p.coeffs.0, &mut p.normal, overlap, dt, &mut s.known);
+            } else {
+                nlaw.apart(&mut p.normal);
             }
-            nlaw.apart(&mut p.normal);
             if dist2.is_nan() {
                 return Err(Fault::NanPair { a, b });
             }
@@ -266,7 +279,7 @@ pub(crate) fn pair_forces<L: ContactLaw>(
 pub(crate) fn wall_forces<L: ContactLaw>(
     k: &Kin<'_, L>,
     contacts: &mut [WallContact<L>],
-    touching: &mut [bool],
+    touching: &mut [u8],
     acc: &mut [Acc],
     off: usize,
     s: &mut ForceSums,
@@ -299,11 +312,17 @@ pub(crate) fn wall_forces<L: ContactLaw>(
                 return Err(Fault::ThroughWall { i, w, rel });
             }
             if dw >= r || dw.is_nan() {
-                if *t {
+                if *t == WALL_RECOVERING {
+                    // A hereditary contact's dent recovering (see the pair loop).
+                    let c = &mut mine[w];
+                    nlaw.recover(cn, &mut c.normal, r - dw, dt, &mut s.known);
+                    if !nlaw.remembers(&c.normal) {
+                        *t = WALL_APART;
+                    }
+                } else if *t == WALL_TOUCHING {
                     // The contact opened this step (see the pair loop); its state is
-                    // released and set apart once (`apart` is idempotent), then not read
-                    // again while it stays open.
-                    *t = false;
+                    // released once, then not read again while it stays open (unless its
+                    // law remembers: then it recovers, above, until it has forgotten).
                     let c = &mut mine[w];
                     let delta = r - dw;
                     if shear {
@@ -317,7 +336,11 @@ pub(crate) fn wall_forces<L: ContactLaw>(
                         c.tangential = Default::default();
                     }
                     s.spring_n += nlaw.separate(cn, &mut c.normal, delta, dt, &mut s.known);
-                    nlaw.apart(&mut c.normal);
+                    *t = if nlaw.remembers(&c.normal) {
+                        WALL_RECOVERING
+                    } else {
+                        WALL_APART
+                    };
                 }
                 continue;
             }
@@ -329,7 +352,7 @@ pub(crate) fn wall_forces<L: ContactLaw>(
             let un = u.dot(&m);
             let ns = nlaw.step(cn, &mut c.normal, delta, -un, dt, &mut s.known);
             s.spring_n += ns.stored_j;
-            *t = true;
+            *t = WALL_TOUCHING;
             s.pw_contacts += 1;
             s.normal_force_sum += ns.force_n.abs();
             let mut f = m * ns.force_n;
@@ -367,7 +390,7 @@ pub(crate) fn wall_forces<L: ContactLaw>(
 pub(crate) fn domain_forces<L: ContactLaw>(
     k: &Kin<'_, L>,
     pairs: &mut [Pair<L>],
-    walls: (&mut [WallContact<L>], &mut [bool]),
+    walls: (&mut [WallContact<L>], &mut [u8]),
     acc: &mut [Acc],
     off: usize,
 ) -> Result<ForceSums, Fault> {

@@ -302,7 +302,9 @@ fn dem_route(
         .filter(|r| r.dem_power_w() <= 2.0 * r.dem_power_uncertainty_w())
         .map(|r| format!("{} Hz/{:.0e} m", r.frequency_hz, r.amplitude_m))
         .collect();
-    let agreement = if runs.is_empty() {
+    let agreement = if !crows.iter().any(|r| r.low_amplitude) {
+        "modal model vs DEM: no resolved low-amplitude reference point to compare".to_string()
+    } else if runs.is_empty() {
         format!(
             "modal model nowhere within ×{factor} of the DEM on the resolved low-amplitude points"
         )
@@ -379,18 +381,35 @@ fn dem_report(rep: &mut Report, d: &DemComparison) {
     }
     rep.line(d.agreement.clone());
     if !d.amplitude_ratios.is_empty() {
-        rep.line("DEM amplitude independence (Table 4.1): f (Hz)  X_low → X_high  C_eq ratio DEM ± , thesis measured, modal");
+        rep.line("DEM amplitude independence (Table 4.1): f (Hz)  X_low → X_high  Γ_high  C_eq ratio DEM ±  friction low → high  thesis measured  modal");
         for q in &d.amplitude_ratios {
             rep.line(format!(
-                "  {:6.1}  {:.0e} → {:.0e}  {:6.3} ± {:5.3}  {}  1.000",
+                "  {:6.1}  {:.1e} → {:.1e}  {:5.3}{}  {:6.3} ± {:5.3}  {:6.4} → {:6.4}  {}  1.000",
                 q.frequency_hz,
                 q.x_low_m,
                 q.x_high_m,
+                q.gamma_high,
+                if q.gamma_high > LOW_AMPLITUDE_GAMMA {
+                    "*"
+                } else {
+                    " "
+                },
                 q.dem_ratio,
                 q.dem_ratio_uncertainty,
+                q.friction_fraction_low,
+                q.friction_fraction_high,
                 q.measured_ratio
                     .map(|m| format!("{m:5.2}"))
                     .unwrap_or_else(|| "    -".into())
+            ));
+        }
+        if d.amplitude_ratios
+            .iter()
+            .any(|q| q.gamma_high > LOW_AMPLITUDE_GAMMA)
+        {
+            rep.line(format!(
+                "  * the higher amplitude is above Γ = {} (section 4.4.2's solid-zone limit): contacts open and slide there, and C_eq need not stay constant",
+                LOW_AMPLITUDE_GAMMA
             ));
         }
     }

@@ -112,6 +112,13 @@ pub struct DemRatio {
     pub dem_ratio_uncertainty: f64,
     /// The thesis's measured ratio, if given.
     pub measured_ratio: Option<f64>,
+    /// Γ = Xω²/g at the higher amplitude: the thesis takes the bed as a solid below
+    /// [`crate::lowamp::experiment::LOW_AMPLITUDE_GAMMA`] = 0.3 (section 4.4.2).
+    pub gamma_high: f64,
+    /// The DEM's friction share of the dissipation at the lower amplitude.
+    pub friction_fraction_low: f64,
+    /// … and at the higher.
+    pub friction_fraction_high: f64,
 }
 
 /// The operating points and the amplitude pairs a `[dem]` section asks for.
@@ -286,6 +293,9 @@ pub fn run(
                 dem_ratio: q,
                 dem_ratio_uncertainty: q.abs() * (ra * ra + rb * rb).sqrt(),
                 measured_ratio: measured,
+                gamma_high: b.gamma,
+                friction_fraction_low: a.dem.friction_fraction,
+                friction_fraction_high: b.dem.friction_fraction,
             });
         }
     }

@@ -75,7 +75,7 @@ impl BedSampler {
         }
         let nw = w.walls.len();
         for (k, &t) in w.wall_touching.iter().enumerate() {
-            if let (true, Some(i)) = (t, k.checked_div(nw)) {
+            if let (crate::dem::engine::WALL_TOUCHING, Some(i)) = (t, k.checked_div(nw)) {
                 self.touched[i] = true;
             }
         }
