@@ -196,6 +196,13 @@ fn dem_route_on_a_rolling_sphere_is_the_analytic_sdof() {
             "{q:?}"
         );
         assert!((q.dem_ratio - 1.0).abs() < 1e-6, "a linear bed: {q:?}");
+        // Γ = Xω²/g at the higher amplitude (standard gravity 9.80665 m/s²)
+        let w = 2.0 * std::f64::consts::PI * q.frequency_hz;
+        assert!(
+            (q.gamma_high / (q.x_high_m * w * w / 9.80665) - 1.0).abs() < 1e-12,
+            "{q:?}"
+        );
+        assert!(q.friction_fraction_low < 1e-9 && q.friction_fraction_high < 1e-9);
     }
     assert_eq!(dem.amplitude_ratios[0].measured_ratio, Some(1.03));
 }
