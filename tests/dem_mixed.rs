@@ -254,12 +254,92 @@ fn mixed_scene_inputs_are_checked() {
     let e = run(
         "",
         "",
-        &format!("[contact_law]\nkind = \"prony_hertz\"\n{material}"),
+        &format!(
+            "[contact_law]\nkind = \"prony_hertz\"\n{material}\n\
+             [contact_law.second_material]\nmodel = \"constant\"\nstorage_modulus_pa = 1.6e7\n\
+             loss_factor = 0.2\n"
+        ),
     );
     assert!(
-        e.contains("contact_law.kind") && e.contains("one species"),
+        e.contains("contact_law.second_material") && e.contains("one polymer"),
         "{e}"
     );
+}
+
+/// A mixed bed of one polymer in two sizes under the Prony–Hertz contact: a head-on impact of
+/// the two kinds (R 7.55 and 6 mm, 2.11 and 1.06 g; Table 3.1 series at 20 °C, ν 0.4, no
+/// gravity) is the impact of one body of mass m* = m₀m₁/(m₀ + m₁) (eq 6-23) on the contact law
+/// A ψ-hereditary with A = 4/3 √R* κ, R* = R₀R₁/(R₀ + R₁) (eq 5-6), κ = 1/(2(1 − ν²)): the
+/// drop-test rig's sphere of mass m* and radius R*/4 on its rigid plate (κ = 1/(1 − ν²), so the
+/// same A), integrated by the rig's own leapfrog ([`grainrig::rig::drop::Drop`]). The relative
+/// rebound speeds agree; with either kind's own radius instead of R* they would not (the
+/// restitution of a Prony contact depends on its contact time).
+#[test]
+fn an_unlike_prony_pair_takes_both_radii_and_masses() {
+    use grainrig::contact::{Composite, Grain, PronyHertzLaw, PronyNormal};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/material/prony_table_3_1_20c.csv");
+    let terms = grainrig::material::import::read_relative_terms(&path).unwrap();
+    let series = grainrig::material::prony::PronySeries::new(3.3025169664537544e9, terms).unwrap();
+    let grain = Grain {
+        youngs_modulus_pa: 4e6,
+        poisson_ratio: 0.4,
+        normal_damping_ratio: 0.0,
+        shear_damping_ratio: 0.0,
+    };
+    let part = |wall: bool| -> PronyHertzLaw {
+        Composite {
+            normal: PronyNormal::new(&series, 0.4, wall).unwrap(),
+            tangential: grain.mindlin(wall, 0.0),
+        }
+    };
+    let pp = Mixed {
+        laws: [part(false); 3],
+        table: Table::Pairs,
+    }
+    .law();
+    let pw = Mixed {
+        laws: [part(true); 3],
+        table: Table::Walls,
+    }
+    .law();
+    let (v, dt) = (1.0, 1e-7);
+    let mut w = head_on(pp, pw, 0.0, dt, v);
+    w.run_prescribed(&AtRest, 30_000).unwrap();
+    let e = (w.vel[1].x - w.vel[0].x) / v;
+    let r_star = R0 * R1 / (R0 + R1);
+    let m_star = M0 * M1 / (M0 + M1);
+    let rig = |radius_m: f64| {
+        grainrig::rig::drop::Drop {
+            radius_m,
+            mass_kg: m_star,
+            poisson_ratio: 0.4,
+            series: series.clone(),
+            impact_velocity_m_s: v,
+            gravity_m_s2: 0.0,
+            observe_before_s: 1e-5,
+            observe_after_s: 1e-4,
+        }
+        .simulate(dt)
+        .unwrap()
+        .rebound_velocity_m_s
+            / v
+    };
+    let (want, with_r0) = (rig(r_star / 4.0), rig(R0 / 4.0));
+    println!(
+        "unlike Prony pair: e = {e:.6}, drop rig with R*/4 and m* {want:.6} (with R₀/4: {with_r0:.6}); \
+         momentum {:.3e}, residual {:.2e} J",
+        M0 * w.vel[0].x + M1 * w.vel[1].x - M0 * v,
+        w.ledger.residual_j()
+    );
+    assert!(w.pos[1].x - w.pos[0].x > R0 + R1, "the spheres parted");
+    assert!((e / want - 1.0).abs() < 2e-3, "{e} vs {want}");
+    assert!(
+        (with_r0 / want - 1.0).abs() > 5e-3,
+        "R* matters: {with_r0} vs {want}"
+    );
+    assert!((M0 * w.vel[0].x + M1 * w.vel[1].x - M0 * v).abs() < 1e-12);
+    assert!(w.ledger.residual_j().abs() < 1e-4 * 0.5 * m_star * v * v);
 }
 
 /// An elastic Hertz impact between two species of different materials and sizes (species 0:

@@ -130,6 +130,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 let w = bed.world_with(l.0, l.1, walls, Vec::new(), s.time_step_s)?;
                 (w.heap_bytes(), w.len())
             }
+            Some((container::contact_law::Laws::MixedProny(l), _)) => {
+                let w = bed.world_with(l.0, l.1, walls, Vec::new(), s.time_step_s)?;
+                (w.heap_bytes(), w.len())
+            }
         };
         heap.push((doc.stem(), bytes, n));
         let first = rows.len();

@@ -146,7 +146,14 @@ pub enum Laws {
     PronyHertz(Box<(PronyHertzLaw, PronyHertzLaw)>),
     /// Hertz–Mindlin per species pair of a mixed bed (particle–particle, particle–wall).
     MixedHertz(Box<(MixedHertz, MixedHertz)>),
+    /// Prony–Hertz per species pair of a mixed bed of one polymer in two sizes.
+    MixedProny(Box<(MixedProny, MixedProny)>),
 }
+
+/// A mixed bed's Prony–Hertz law table (one polymer: every part has the same series; the
+/// pairs differ in R*, m* and friction).
+pub type MixedProny =
+    crate::contact::mixed::MixedLaw<crate::contact::PronyNormal, crate::contact::MindlinCoulomb>;
 
 /// A mixed bed's Hertz–Mindlin law table.
 pub type MixedHertz =
@@ -215,10 +222,48 @@ pub fn laws_at(
         second_loss_factor: None,
     };
     let (mu_pp, mu_pw) = (pp.friction_coefficient, pw.friction_coefficient);
+    if let (Some((mu_pp1, mu_pw1)), LawKind::PronyHertz) = (second_mu, spec.kind) {
+        // One polymer in two sizes: the same series for every pair, R* and m* from each
+        // contact's two bodies (eq 5-6, 6-23), the mean friction for unlike pairs.
+        if spec.second_resolved.is_some() {
+            return Err(Error::Invalid(
+                "contact_law: a mixed bed's prony_hertz law is one polymer in two sizes; two \
+                 materials' Prony series do not compose into one contact series (leave out \
+                 [contact_law.second_material])"
+                    .into(),
+            ));
+        }
+        let series = mat.0.prony_series("contact_law.material")?;
+        point.normal_damping_ratio = 0.0;
+        point.prony_terms = Some(series.len());
+        point.relaxed_modulus_pa = Some(series.e_inf());
+        let part = |wall: bool, mu: f64| -> Result<PronyHertzLaw> {
+            Ok(crate::contact::Composite {
+                normal: PronyNormal::new(&series, nu, wall)?,
+                tangential: grain.mindlin(wall, mu),
+            })
+        };
+        let pp = crate::contact::mixed::Mixed {
+            laws: [
+                part(false, mu_pp)?,
+                part(false, 0.5 * (mu_pp + mu_pp1))?,
+                part(false, mu_pp1)?,
+            ],
+            table: crate::contact::mixed::Table::Pairs,
+        };
+        let pw = crate::contact::mixed::Mixed {
+            laws: [part(true, mu_pw)?, part(true, mu_pw1)?, part(true, mu_pw1)?],
+            table: crate::contact::mixed::Table::Walls,
+        };
+        return Ok(Some((
+            Laws::MixedProny(Box::new((pp.law(), pw.law()))),
+            point,
+        )));
+    }
     if let Some((mu_pp1, mu_pw1)) = second_mu {
         if spec.kind != LawKind::HertzMindlin {
             return Err(Error::Invalid(format!(
-                "contact_law: a mixed bed runs the linear or the hertz_mindlin law, not {}",
+                "contact_law: a mixed bed runs the linear, hertz_mindlin or prony_hertz law, not {}",
                 spec.kind.name()
             )));
         }

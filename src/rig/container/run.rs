@@ -144,6 +144,10 @@ pub fn run_point(
             let world = bed.world_with(l.0, l.1, walls, escape, dt_req)?;
             shake(s, prep, p, o, sw, dir, world, kv, Some(lp))
         }
+        Some((Laws::MixedProny(l), lp)) => {
+            let world = bed.world_with(l.0, l.1, walls, escape, dt_req)?;
+            shake(s, prep, p, o, sw, dir, world, kv, Some(lp))
+        }
     }
 }
 

@@ -618,11 +618,12 @@ impl ContainerScene {
             }
             if let Some(l) = &s.contact_law {
                 use super::contact_law::LawKind;
-                if l.kind == LawKind::PronyHertz {
+                if l.kind == LawKind::PronyHertz && l.second_material.is_some() {
                     return Err(bad(
-                        "contact_law.kind",
-                        "a mixed bed ([particles.second]) runs the linear or the hertz_mindlin \
-                         law per species pair; the Prony contact is for one species"
+                        "contact_law.second_material",
+                        "a mixed bed's prony_hertz law is one polymer in two sizes: two \
+                         materials' Prony series do not compose into one contact series \
+                         (leave out [contact_law.second_material], or run hertz_mindlin)"
                             .into(),
                     ));
                 }
