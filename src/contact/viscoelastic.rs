@@ -464,6 +464,21 @@ impl PronyNormal {
         }
     }
 
+    /// A step of an open contact (δ ≤ 0: free recovery), its dissipation booked.
+    #[inline]
+    fn run_open(
+        &self,
+        c: &PronyCoeffs,
+        s: &mut PronyState,
+        overlap_m: f64,
+        dt_s: f64,
+        dissipated: &mut crate::contact::law::Dissipation,
+    ) -> ViscoStep {
+        let v = self.run(c, s, overlap_m, dt_s);
+        dissipated.normal_viscous_j += v.dissipated_j;
+        v
+    }
+
     /// After the contact opened: the ledger's staggered energy starts again from a contact
     /// known to be apart, the memory is kept while the dent recovers and dropped after.
     #[inline(always)]
@@ -562,8 +577,7 @@ impl crate::contact::law::NormalLaw for PronyNormal {
         dt_s: f64,
         dissipated: &mut crate::contact::law::Dissipation,
     ) -> f64 {
-        let v = self.run(c, s, overlap_m, dt_s);
-        dissipated.normal_viscous_j += v.dissipated_j;
+        let v = self.run_open(c, s, overlap_m, dt_s, dissipated);
         let e = if s.booked.delta_prev.is_nan() {
             0.0
         } else {
@@ -602,8 +616,7 @@ impl crate::contact::law::NormalLaw for PronyNormal {
         dt_s: f64,
         dissipated: &mut crate::contact::law::Dissipation,
     ) {
-        let v = self.run(c, s, overlap_m.min(0.0), dt_s);
-        dissipated.normal_viscous_j += v.dissipated_j;
+        self.run_open(c, s, overlap_m.min(0.0), dt_s, dissipated);
         s.scalars.delta_geo_m = 0.0;
         self.release(s);
     }

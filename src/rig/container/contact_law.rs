@@ -182,6 +182,28 @@ fn grain_at(mat: &ResolvedMaterial, nu: f64, f_m: f64) -> Result<(Grain, f64, f6
     Ok((grain, e, eta))
 }
 
+/// The Prony–Hertz law of one pair type from the material's series — `(wall, μ)` → the law
+/// against a wall or another sphere of the polymer, with friction μ — and the point's report
+/// of the series.
+fn prony_laws(
+    mat: &ResolvedMaterial,
+    nu: f64,
+    grain: &Grain,
+    point: &mut LawPoint,
+) -> Result<impl Fn(bool, f64) -> Result<PronyHertzLaw>> {
+    let series = mat.0.prony_series("contact_law.material")?;
+    point.normal_damping_ratio = 0.0;
+    point.prony_terms = Some(series.len());
+    point.relaxed_modulus_pa = Some(series.e_inf());
+    let grain = *grain;
+    Ok(move |wall: bool, mu: f64| -> Result<PronyHertzLaw> {
+        Ok(crate::contact::Composite {
+            normal: PronyNormal::new(&series, nu, wall)?,
+            tangential: grain.mindlin(wall, mu),
+        })
+    })
+}
+
 /// The laws a point at `frequency_hz` is shaken with, or `None` for the linear law. A mixed
 /// bed gives `second_mu`: its second species' friction coefficients (like pairs, walls).
 pub fn laws_at(
@@ -233,16 +255,7 @@ pub fn laws_at(
                     .into(),
             ));
         }
-        let series = mat.0.prony_series("contact_law.material")?;
-        point.normal_damping_ratio = 0.0;
-        point.prony_terms = Some(series.len());
-        point.relaxed_modulus_pa = Some(series.e_inf());
-        let part = |wall: bool, mu: f64| -> Result<PronyHertzLaw> {
-            Ok(crate::contact::Composite {
-                normal: PronyNormal::new(&series, nu, wall)?,
-                tangential: grain.mindlin(wall, mu),
-            })
-        };
+        let part = prony_laws(mat, nu, &grain, &mut point)?;
         let pp = crate::contact::mixed::Mixed {
             laws: [
                 part(false, mu_pp)?,
@@ -304,16 +317,7 @@ pub fn laws_at(
             grain.hertz_mindlin(true, mu_pw, tension),
         ),
         _ => {
-            let series = mat.0.prony_series("contact_law.material")?;
-            point.normal_damping_ratio = 0.0;
-            point.prony_terms = Some(series.len());
-            point.relaxed_modulus_pa = Some(series.e_inf());
-            let law = |wall: bool, mu: f64| -> Result<PronyHertzLaw> {
-                Ok(crate::contact::Composite {
-                    normal: PronyNormal::new(&series, nu, wall)?,
-                    tangential: grain.mindlin(wall, mu),
-                })
-            };
+            let law = prony_laws(mat, nu, &grain, &mut point)?;
             Laws::PronyHertz(Box::new((law(false, mu_pp)?, law(true, mu_pw)?)))
         }
     };
