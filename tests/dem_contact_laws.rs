@@ -309,7 +309,8 @@ fn prony_contact_remembers_its_dent_after_opening() {
         w.wall_touching[0], WALL_RECOVERING,
         "the open contact remembers"
     );
-    let dent = |w: &World<PronyHertzLaw>| w.wall_contacts[0].normal.scalars.delta_mat_m;
+    // The recovering dent's depth δ = ψ^{2/3} (the open contact keeps ψ).
+    let dent = |w: &World<PronyHertzLaw>| w.wall_contacts[0].normal.scalars.psi.powf(2.0 / 3.0);
     let psi = |d: f64| d * d.sqrt();
     let (t1, d1) = (w.time, dent(&w));
     assert!(d1 > 1e-6, "a dent of {d1:e} m is left");

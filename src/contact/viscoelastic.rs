@@ -62,7 +62,8 @@ pub enum Pairing {
 pub struct PronyScalars {
     /// ψ = δ_mat^{3/2}, m^{3/2}.
     pub psi: f64,
-    /// Material indentation, m (the overlap while touching, the recovering dent after).
+    /// Material indentation, m (the overlap while touching, the recovering dent after; a
+    /// DEM contact that is open keeps ψ only and leaves this as it last was).
     pub delta_mat_m: f64,
     /// Geometric overlap at the last step, m.
     pub delta_geo_m: f64,
@@ -115,9 +116,18 @@ fn recoverable(e0: f64, e_inf: f64, a_geom: f64, st: &PronyScalars) -> f64 {
 
 /// One step of the exact exponential update to geometric overlap `overlap_m` (module
 /// docs): arms `h`, scalars `st`. The one implementation behind [`PronyHertz`] (drop test)
-/// and [`PronyNormal`] (DEM).
+/// and [`PronyNormal`] (DEM). While the sphere is off the surface (free recovery) the force
+/// is zero and so is the recoverable energy U (nothing to return on unloading to zero
+/// force); the dent's depth δ = ψ^{2/3} is then computed only when `dent` asks for it (a
+/// cube root: the DEM's open contacts, which only need ψ, leave δ as it was).
 #[inline]
-fn advance(f: &StepFactors<'_>, h: &mut [f64], st: &mut PronyScalars, overlap_m: f64) -> ViscoStep {
+fn advance(
+    f: &StepFactors<'_>,
+    h: &mut [f64],
+    st: &mut PronyScalars,
+    overlap_m: f64,
+    dent: bool,
+) -> ViscoStep {
     let u0 = st.energy_j;
     let f0 = st.force_n;
     let psi_old = st.psi;
@@ -141,17 +151,21 @@ fn advance(f: &StepFactors<'_>, h: &mut [f64], st: &mut PronyScalars, overlap_m:
     }
     st.sum_h = sum_h;
     st.psi = psi_new;
-    st.delta_mat_m = if touching {
-        overlap_m
-    } else {
-        (psi_new * psi_new).cbrt()
-    };
+    if touching {
+        st.delta_mat_m = overlap_m;
+    } else if dent {
+        st.delta_mat_m = (psi_new * psi_new).cbrt();
+    }
     let force = (f.a_geom * (f.e_inf_pa * psi_new + sum_h)).max(0.0);
     let force = if touching { force } else { 0.0 };
     st.force_n = force;
     let work = 0.5 * (f0 + force) * (overlap_m - st.delta_geo_m);
     st.delta_geo_m = overlap_m;
-    let u1 = recoverable(f.e0_pa, f.e_inf_pa, f.a_geom, st);
+    let u1 = if touching {
+        recoverable(f.e0_pa, f.e_inf_pa, f.a_geom, st)
+    } else {
+        0.0
+    };
     st.energy_j = u1;
     ViscoStep {
         force_n: force,
@@ -342,7 +356,7 @@ impl PronyHertz {
             gain: &self.gain,
             gain_sum: self.gain_sum,
         };
-        advance(&f, &mut self.h, &mut self.st, overlap_m)
+        advance(&f, &mut self.h, &mut self.st, overlap_m, true)
     }
 }
 
@@ -350,6 +364,9 @@ impl PronyHertz {
 /// dropped and the pair costs no more than any open pair (a hundredth of an atomic
 /// spacing: no force a re-contact could feel).
 pub const DENT_FORGET_M: f64 = 1e-12;
+
+/// [`DENT_FORGET_M`]^{3/2}, the ψ it stands for (m^{3/2}).
+const DENT_FORGET_PSI: f64 = 1e-18;
 
 /// Most Prony arms a DEM contact carries: its state is a fixed-size array, so the contact
 /// table stays flat (the thesis's series have 20 terms; the materials fit defaults to 20).
@@ -474,7 +491,7 @@ impl PronyNormal {
         dt_s: f64,
         dissipated: &mut crate::contact::law::Dissipation,
     ) -> ViscoStep {
-        let v = self.run(c, s, overlap_m, dt_s);
+        let v = self.run(c, s, overlap_m, dt_s, false);
         dissipated.normal_viscous_j += v.dissipated_j;
         v
     }
@@ -505,19 +522,33 @@ impl PronyNormal {
         self.dt_s = dt_s;
     }
 
+    /// One step ([`advance`]; `dent`: keep the recovering dent's depth δ up to date).
     #[inline(always)]
-    fn run(&self, c: &PronyCoeffs, s: &mut PronyState, overlap_m: f64, dt_s: f64) -> ViscoStep {
+    fn run(
+        &self,
+        c: &PronyCoeffs,
+        s: &mut PronyState,
+        overlap_m: f64,
+        dt_s: f64,
+        dent: bool,
+    ) -> ViscoStep {
         if dt_s != self.dt_s {
             // Another step than the prepared one: the same factors, computed now.
             let mut other = *self;
             other.set_factors(dt_s);
-            return other.run_prepared(c, s, overlap_m);
+            return other.run_prepared(c, s, overlap_m, dent);
         }
-        self.run_prepared(c, s, overlap_m)
+        self.run_prepared(c, s, overlap_m, dent)
     }
 
     #[inline(always)]
-    fn run_prepared(&self, c: &PronyCoeffs, s: &mut PronyState, overlap_m: f64) -> ViscoStep {
+    fn run_prepared(
+        &self,
+        c: &PronyCoeffs,
+        s: &mut PronyState,
+        overlap_m: f64,
+        dent: bool,
+    ) -> ViscoStep {
         let n = self.arms;
         let f = StepFactors {
             e_inf_pa: self.e_inf_pa,
@@ -527,7 +558,7 @@ impl PronyNormal {
             gain: &self.gain[..n],
             gain_sum: self.gain_sum,
         };
-        advance(&f, &mut s.h[..n], &mut s.scalars, overlap_m)
+        advance(&f, &mut s.h[..n], &mut s.scalars, overlap_m, dent)
     }
 }
 
@@ -553,7 +584,8 @@ impl crate::contact::law::NormalLaw for PronyNormal {
         dt_s: f64,
         dissipated: &mut crate::contact::law::Dissipation,
     ) -> crate::contact::law::NormalStep {
-        let v = self.run(c, s, overlap_m, dt_s);
+        // A touching step keeps δ (the Mindlin part's contact radius reads it).
+        let v = self.run(c, s, overlap_m, dt_s, true);
         dissipated.normal_viscous_j += v.dissipated_j;
         let stored_j = s
             .booked
@@ -596,17 +628,18 @@ impl crate::contact::law::NormalLaw for PronyNormal {
         }
     }
 
-    /// A dent deeper than [`DENT_FORGET_M`] is still recovering.
+    /// A dent deeper than [`DENT_FORGET_M`] (ψ above its 3/2 power) is still recovering.
     #[inline(always)]
     fn remembers(&self, s: &PronyState) -> bool {
-        s.scalars.delta_mat_m > DENT_FORGET_M
+        s.scalars.psi > DENT_FORGET_PSI
     }
 
     /// Free recovery at zero force (module docs): the arms relax, the dent ψ follows
     /// E_∞ψ + Σh_i = 0 (for one arm ψ ∝ exp(−t E_∞/(τ E_0))). No work is done on the open
-    /// contact and its recoverable energy stays zero, so what it books is zero up to
-    /// rounding. The geometric overlap is held at 0, so a sphere that comes back starts its
-    /// work trapezoid at the undeformed surface, as a fresh contact does.
+    /// contact and its recoverable energy stays zero, so it books nothing. The geometric
+    /// overlap is held at 0, so a sphere that comes back starts its work trapezoid at the
+    /// undeformed surface, as a fresh contact does. The state's δ is not updated (only ψ is
+    /// kept: δ = ψ^{2/3}); the next touching step sets it.
     #[inline]
     fn recover(
         &self,
