@@ -188,11 +188,7 @@ impl NormalLaw for LinearNormal {
 
     #[inline(always)]
     fn apart(&self, s: &mut PreviousOverlap) {
-        // Written only when it changes: most listed pairs of a bed are open and already
-        // apart, and a store would dirty their cache lines every step.
-        if s.delta_prev != 0.0 {
-            s.delta_prev = 0.0;
-        }
+        s.delta_prev = 0.0;
     }
 
     /// ½k_nδ² (J).
