@@ -251,17 +251,40 @@ fn mixed_scene_inputs_are_checked() {
         &format!("[contact_law]\nkind = \"hertz_mindlin\"\n{material}"),
     );
     assert!(e.contains("contact_law.second_material"), "{e}");
+    // Two polymers under the Prony law: each needs a series, and the unlike pairs' series
+    // (the arms of both) must fit a DEM contact (32 arms).
+    let prony = |t: f64| {
+        format!(
+            "model = \"prony\"\nprony = \"../fixtures/material/prony_table_3_1_20c.csv\"\n\
+             e0_pa = 3.3025169664537544e9\nreference_temperature_c = 20.0\ntemperature_c = {t}\n"
+        )
+    };
     let e = run(
         "",
         "",
         &format!(
-            "[contact_law]\nkind = \"prony_hertz\"\n{material}\n\
+            "[contact_law]\nkind = \"prony_hertz\"\n[contact_law.material]\n{}\n\
              [contact_law.second_material]\nmodel = \"constant\"\nstorage_modulus_pa = 1.6e7\n\
-             loss_factor = 0.2\n"
+             loss_factor = 0.2\n",
+            prony(20.0)
         ),
     );
     assert!(
-        e.contains("contact_law.second_material") && e.contains("one polymer"),
+        e.contains("contact_law.second_material.model") && e.contains("Prony series"),
+        "{e}"
+    );
+    let e = run(
+        "",
+        "",
+        &format!(
+            "[contact_law]\nkind = \"prony_hertz\"\n[contact_law.material]\n{}\n\
+             [contact_law.second_material]\n{}",
+            prony(20.0),
+            prony(35.0)
+        ),
+    );
+    assert!(
+        e.contains("field 'contact_law.second_material'") && e.contains("20 + 20 = 40"),
         "{e}"
     );
 }
@@ -390,4 +413,122 @@ fn an_unlike_hertz_pair_takes_both_materials() {
     println!("unlike Hertz pair: δ_max {max_overlap:.5e} m (analytic {d_max:.5e}), e = {e:.6}");
     assert!((max_overlap / d_max - 1.0).abs() < 1e-3);
     assert!((e - 1.0).abs() < 1e-4);
+}
+
+/// An unlike Prony pair of two polymers (species 0: a standard linear solid E_∞ 1 MPa,
+/// E_1 9 MPa, τ 0.2 ms; species 1: an elastic 5 MPa grade; ν 0.4 both; radii and masses as
+/// above) takes the two materials in series, 1/E* = (1 − ν²)/E₀ + (1 − ν²)/E₁ (eq 5-5 by the
+/// correspondence principle). A standard linear solid in series with a spring is one, by
+/// hand: E*_0 = 1/(a/E_0 + a/E_2), E*_∞ = 1/(a/E_∞ + a/E_2),
+/// τ* = τ (E_0/a + E_2/a)/(E_∞/a + E_2/a), a = 1 − ν². The pair must rebound as the drop rig's
+/// sphere of mass m* and radius R* on its plate with that series and ν = 0 (the same contact
+/// factor 4/3 √R* E*(t)): an independent integrator of the hereditary integral.
+#[test]
+fn an_unlike_prony_pair_of_two_polymers_takes_both_in_series() {
+    use grainrig::contact::{Composite, Grain, PronyHertzLaw, PronyNormal};
+    use grainrig::material::prony::{in_series, PronySeries};
+    let a = 1.0 - 0.16;
+    let (e_inf, e_1, tau, e_2) = (1e6, 9e6, 2e-4, 5e6);
+    let sls = PronySeries::from_moduli(e_inf, &[(e_1, tau)]).unwrap();
+    let spring = PronySeries::new(e_2, vec![]).unwrap();
+    let grain = Grain {
+        youngs_modulus_pa: 4e6,
+        poisson_ratio: 0.4,
+        normal_damping_ratio: 0.0,
+        shear_damping_ratio: 0.0,
+    };
+    let like = |s: &PronySeries, wall: bool| -> PronyHertzLaw {
+        Composite {
+            normal: PronyNormal::new(s, 0.4, wall).unwrap(),
+            tangential: grain.mindlin(wall, 0.0),
+        }
+    };
+    let unlike = Composite {
+        normal: PronyNormal::of_contact_series(&in_series(&[(&sls, a), (&spring, a)]).unwrap())
+            .unwrap(),
+        tangential: grain.mindlin_with(&grain, 0.0),
+    };
+    let pp = Mixed {
+        laws: [like(&sls, false), unlike, like(&spring, false)],
+        table: Table::Pairs,
+    }
+    .law();
+    let pw = Mixed {
+        laws: [like(&sls, true), like(&spring, true), like(&spring, true)],
+        table: Table::Walls,
+    }
+    .law();
+    let (v, dt) = (1.0, 1e-7);
+    let mut w = head_on(pp, pw, 0.0, dt, v);
+    w.run_prescribed(&AtRest, 30_000).unwrap();
+    let e = (w.vel[1].x - w.vel[0].x) / v;
+    // By hand (docs above).
+    let e0_star = 1.0 / (a / (e_inf + e_1) + a / e_2);
+    let einf_star = 1.0 / (a / e_inf + a / e_2);
+    let tau_star = tau * ((e_inf + e_1) / a + e_2 / a) / (e_inf / a + e_2 / a);
+    let by_hand = PronySeries::from_moduli(einf_star, &[(e0_star - einf_star, tau_star)]).unwrap();
+    let r_star = R0 * R1 / (R0 + R1);
+    let m_star = M0 * M1 / (M0 + M1);
+    let rig = |series: &PronySeries| {
+        grainrig::rig::drop::Drop {
+            radius_m: r_star,
+            mass_kg: m_star,
+            poisson_ratio: 0.0,
+            series: series.clone(),
+            impact_velocity_m_s: v,
+            gravity_m_s2: 0.0,
+            observe_before_s: 1e-5,
+            observe_after_s: 1e-4,
+        }
+        .simulate(dt)
+        .unwrap()
+        .rebound_velocity_m_s
+            / v
+    };
+    let want = rig(&by_hand);
+    // The softer of the two alone (the SLS against itself, E/(2a)) would rebound otherwise.
+    let sls_alone =
+        rig(&PronySeries::from_moduli(e_inf / (2.0 * a), &[(e_1 / (2.0 * a), tau)]).unwrap());
+    println!(
+        "unlike Prony pair of two polymers: e = {e:.6}, drop rig with the series by hand {want:.6} \
+         (the SLS pair alone {sls_alone:.6}); residual {:.2e} J",
+        w.ledger.residual_j()
+    );
+    assert!(w.pos[1].x - w.pos[0].x > R0 + R1, "the spheres parted");
+    assert!((e / want - 1.0).abs() < 2e-3, "{e} vs {want}");
+    assert!(
+        (sls_alone / want - 1.0).abs() > 1e-2,
+        "{sls_alone} vs {want}"
+    );
+    assert!(e < 0.99, "the pair lost energy: e = {e}");
+    assert!(w.ledger.residual_j().abs() < 1e-4 * 0.5 * m_star * v * v);
+}
+
+/// The unlike pairs' contact series of two 20-term polymers (the thesis's Table 3.1 series at
+/// 20 °C, and the same spectrum 1.7 decades faster and 5 % stiffer, as a second grade): the
+/// composed 40-term series reproduces the inverse of the summed complex compliances,
+/// 1/Σ (1 − ν²)/E*_k(ω) (eq 5-5 by the correspondence principle), evaluated directly, to 1e-9
+/// over eighteen decades of ω — the relaxation times of Table 3.1 span 1e-9 to 1e2 s.
+#[test]
+fn two_thesis_series_in_series_reproduce_the_summed_compliance() {
+    use grainrig::material::prony::{in_series, PronySeries};
+    use nalgebra::Complex;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/material/prony_table_3_1_20c.csv");
+    let terms = grainrig::material::import::read_relative_terms(&path).unwrap();
+    let s0 = PronySeries::new(3.3025169664537544e9, terms).unwrap();
+    let s1 = s0.shifted(-1.7, 1.05).unwrap();
+    let a = 1.0 - 0.16;
+    let star = in_series(&[(&s0, a), (&s1, a)]).unwrap();
+    assert_eq!(star.len(), 40);
+    let mut worst: f64 = 0.0;
+    for k in 0..=72 {
+        let omega = 10f64.powf(-6.0 + 0.25 * k as f64);
+        let c = Complex::new(a, 0.0) / s0.complex_modulus(omega)
+            + Complex::new(a, 0.0) / s1.complex_modulus(omega);
+        let want = Complex::new(1.0, 0.0) / c;
+        worst = worst.max((star.complex_modulus(omega) - want).norm() / want.norm());
+    }
+    println!("40-term contact series: worst relative error {worst:.2e}");
+    assert!(worst < 1e-9, "{worst}");
 }

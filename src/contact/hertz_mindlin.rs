@@ -430,11 +430,22 @@ impl Grain {
                 damping_ratio: 0.5 * (self.normal_damping_ratio + other.normal_damping_ratio),
                 tension,
             },
-            tangential: MindlinCoulomb {
-                g_star_pa: effective_shear_modulus(e1, n1, e2, n2),
-                damping_ratio: 0.5 * (self.shear_damping_ratio + other.shear_damping_ratio),
-                mu,
-            },
+            tangential: self.mindlin_with(other, mu),
+        }
+    }
+
+    /// The Mindlin tangential part between this grain and a grain of another material:
+    /// G* of the two (eq 5-16 in series), the mean shear damping ratio.
+    pub fn mindlin_with(&self, other: &Grain, mu: f64) -> MindlinCoulomb {
+        MindlinCoulomb {
+            g_star_pa: effective_shear_modulus(
+                self.youngs_modulus_pa,
+                self.poisson_ratio,
+                other.youngs_modulus_pa,
+                other.poisson_ratio,
+            ),
+            damping_ratio: 0.5 * (self.shear_damping_ratio + other.shear_damping_ratio),
+            mu,
         }
     }
 

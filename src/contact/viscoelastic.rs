@@ -433,8 +433,25 @@ impl PronyNormal {
     /// Poisson ratio, and the partner: another sphere of the same material (`wall = false`,
     /// κ = 1/(2(1 − ν²))) or a rigid wall (κ = 1/(1 − ν²)); R* comes from the bodies.
     pub fn new(series: &PronySeries, nu: f64, wall: bool) -> Result<Self> {
+        check_series(series.e_inf(), &series.arms(), nu)?;
+        let kappa = if wall {
+            1.0 / (1.0 - nu * nu)
+        } else {
+            1.0 / (2.0 * (1.0 - nu * nu))
+        };
+        Self::with_factor(series, kappa)
+    }
+
+    /// The normal law between spheres of two materials from their contact series `e_star`
+    /// = E*(t), the series of 1/E* = (1 − ν₁²)/E₁ + (1 − ν₂²)/E₂
+    /// ([`crate::material::prony::in_series`], eq 5-5): κ = 1.
+    pub fn of_contact_series(e_star: &PronySeries) -> Result<Self> {
+        check_series(e_star.e_inf(), &e_star.arms(), 0.0)?;
+        Self::with_factor(e_star, 1.0)
+    }
+
+    fn with_factor(series: &PronySeries, kappa: f64) -> Result<Self> {
         let arms = series.arms();
-        check_series(series.e_inf(), &arms, nu)?;
         if arms.len() > DEM_MAX_ARMS {
             return Err(Error::Invalid(format!(
                 "viscoelastic DEM contact: the series has {} Prony terms, at most {DEM_MAX_ARMS} \
@@ -448,11 +465,6 @@ impl PronyNormal {
             e_pa[i] = e;
             tau_s[i] = tau;
         }
-        let kappa = if wall {
-            1.0 / (1.0 - nu * nu)
-        } else {
-            1.0 / (2.0 * (1.0 - nu * nu))
-        };
         Ok(Self {
             e_inf_pa: series.e_inf(),
             e0_pa: series.e0(),

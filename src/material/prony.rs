@@ -208,6 +208,137 @@ impl PronySeries {
     }
 }
 
+/// The contact modulus of viscoelastic bodies in series, as one Prony series.
+///
+/// Hertz's contact of two materials takes 1/E* = (1 − ν₁²)/E₁ + (1 − ν₂²)/E₂ (eq 5-5). By
+/// the correspondence principle the same sum holds for the operational moduli
+/// Q(s) = s·Ē(s) = E_∞ + Σ E_i sτ_i/(1 + sτ_i) (eq 3-14 at s = jω): the bodies' complex
+/// compliances add, 1/Q*(s) = Σ_k a_k/Q_k(s), with `parts` = [(series_k, a_k)] (a_k = 1 − ν_k²
+/// for Hertz, any a_k > 0). `Q*` is again a generalised Maxwell model, exactly, with as many
+/// arms as the parts have together (fewer where relaxation times coincide):
+///
+/// 1. Each part's retardation rates r (zeros of Q_k on the negative real axis, s = −r) lie
+///    one between each pair of its relaxation rates 1/τ_i and one below the slowest; Q_k
+///    is monotone there, so each is found by bisection. Its compliance is then
+///    1/Q_k = J_g + Σ J_j r_j/(r_j − u) in u = −s, J_g = 1/E_0, J_j = 1/(r_j (−dQ_k/du)(r_j)).
+/// 2. The summed compliance C(u) = Σ a_k/Q_k(u) rises monotonically between its poles r;
+///    its zeros β (one between each pair of poles and one above the fastest) are the
+///    relaxation rates of Q* = 1/C, again by bisection, and the arm moduli are the residues
+///    E_m = 1/(β_m C'(β_m)) > 0.
+/// 3. E*_∞ = 1/Σ a_k/E_∞,k and E*_0 = 1/Σ a_k/E_0,k; the arms must sum to E*_0 − E*_∞
+///    (checked to 1e-6, a numerical failure otherwise).
+///
+/// Needs E_∞ > 0 for every part (a fluid part's compliance grows without bound).
+pub fn in_series(parts: &[(&PronySeries, f64)]) -> Result<PronySeries> {
+    if parts.is_empty() {
+        return Err(Error::Invalid("Prony series in series: no parts".into()));
+    }
+    // (a·J_j, r_j) of every part, and Σ a/E_0, Σ a/E_∞.
+    let mut poles: Vec<(f64, f64)> = Vec::new();
+    let (mut j_glassy, mut j_relaxed) = (0.0, 0.0);
+    for (k, &(series, a)) in parts.iter().enumerate() {
+        if !(a.is_finite() && a > 0.0) {
+            return Err(Error::Invalid(format!(
+                "Prony series in series: part {} has factor {a}, need a finite a > 0",
+                k + 1
+            )));
+        }
+        let e_inf = series.e_inf();
+        if e_inf <= 0.0 {
+            return Err(Error::Invalid(format!(
+                "Prony series in series: part {} has E_∞ = 0 (Σ g_i = 1): its compliance grows \
+                 without bound and the sum is no Prony series",
+                k + 1
+            )));
+        }
+        j_glassy += a / series.e0();
+        j_relaxed += a / e_inf;
+        // Relaxation rates b = 1/τ with their moduli, merged where equal.
+        let arms = merged(series.arms().iter().map(|&(e, tau)| (e, 1.0 / tau)));
+        let q = |u: f64| e_inf - arms.iter().map(|&(e, b)| e * u / (b - u)).sum::<f64>();
+        let dq = |u: f64| {
+            arms.iter()
+                .map(|&(e, b)| e * b / ((b - u) * (b - u)))
+                .sum::<f64>()
+        };
+        let mut lo = arms.first().map_or(0.0, |a| a.1 * 1e-30);
+        for &(_, hi) in &arms {
+            let r = root_increasing(|u| -q(u), lo, hi);
+            poles.push((a / (r * dq(r)), r));
+            lo = hi;
+        }
+    }
+    poles.sort_by(|x, y| x.1.total_cmp(&y.1));
+    let poles = merged(poles.into_iter());
+    let c = |u: f64| j_glassy + poles.iter().map(|&(j, r)| j * r / (r - u)).sum::<f64>();
+    let dc = |u: f64| {
+        poles
+            .iter()
+            .map(|&(j, r)| j * r / ((r - u) * (r - u)))
+            .sum::<f64>()
+    };
+    let mut arms = Vec::with_capacity(poles.len());
+    for i in 0..poles.len() {
+        let lo = poles[i].1;
+        let hi = match poles.get(i + 1) {
+            Some(p) => p.1,
+            None => {
+                let mut hi = 2.0 * lo;
+                while c(hi) <= 0.0 && hi.is_finite() {
+                    hi *= 2.0;
+                }
+                hi
+            }
+        };
+        let beta = root_increasing(c, lo, hi);
+        arms.push((1.0 / (beta * dc(beta)), 1.0 / beta));
+    }
+    let (e0, e_inf) = (1.0 / j_glassy, 1.0 / j_relaxed);
+    let sum: f64 = arms.iter().map(|a| a.0).sum();
+    let misfit = ((e_inf + sum) - e0).abs();
+    if misfit.is_nan() || misfit > 1e-6 * e0 {
+        return Err(Error::Invalid(format!(
+            "Prony series in series: the arms sum to {:.6e} Pa against E_0 − E_∞ = {:.6e} Pa \
+             (numerical failure of the root search)",
+            sum,
+            e0 - e_inf
+        )));
+    }
+    PronySeries::from_moduli(e_inf, &arms)
+}
+
+/// (weight, rate) pairs with positive weight, sorted by rate, those whose rates agree to
+/// 1e-12 merged (weights summed).
+fn merged(pairs: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    let mut v: Vec<(f64, f64)> = pairs.filter(|p| p.0 > 0.0).collect();
+    v.sort_by(|x, y| x.1.total_cmp(&y.1));
+    let mut out: Vec<(f64, f64)> = Vec::with_capacity(v.len());
+    for (w, r) in v {
+        match out.last_mut() {
+            Some(last) if (r - last.1).abs() <= 1e-12 * r => last.0 += w,
+            _ => out.push((w, r)),
+        }
+    }
+    out
+}
+
+/// The root of `f`, increasing on (lo, hi) with f < 0 near lo and f > 0 near hi (either end
+/// may be a pole), by bisection at the geometric mean until the bracket cannot shrink.
+fn root_increasing(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..400 {
+        let mid = (lo * hi).sqrt();
+        if !(mid > lo && mid < hi) {
+            break;
+        }
+        if f(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    (lo * hi).sqrt()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -243,6 +374,73 @@ mod tests {
         let a = p.complex_modulus(50.0 * 100.0) * 1.1;
         let b = q.complex_modulus(50.0);
         assert!((a - b).norm() < 1e-6 * a.norm());
+    }
+
+    /// Σ a_k / E*_k(ω), inverted: the reference the composed series must reproduce.
+    fn summed(parts: &[(&PronySeries, f64)], omega: f64) -> Complex<f64> {
+        let c: Complex<f64> = parts
+            .iter()
+            .map(|&(s, a)| Complex::new(a, 0.0) / s.complex_modulus(omega))
+            .sum();
+        Complex::new(1.0, 0.0) / c
+    }
+
+    #[test]
+    fn a_standard_linear_solid_in_series_with_a_spring_is_one() {
+        // Analytic: SLS (E_∞ 1 MPa, E_1 9 MPa, τ 1 ms) in series with a spring E_2 = 5 MPa:
+        // E*_0 = 1/(1/10 + 1/5) MPa, E*_∞ = 1/(1/1 + 1/5) MPa, τ* = τ (E_0 + E_2)/(E_∞ + E_2).
+        let spring = PronySeries::new(5e6, vec![]).unwrap();
+        let s = in_series(&[(&one_arm(), 1.0), (&spring, 1.0)]).unwrap();
+        assert_eq!(s.len(), 1);
+        assert!((s.e0() - 1e7 / 3.0).abs() < 1e-9 * s.e0());
+        assert!((s.e_inf() - 1e6 / 1.2).abs() < 1e-9 * s.e0());
+        let tau = 1e-3 * (10e6 + 5e6) / (1e6 + 5e6);
+        assert!(
+            (s.terms[0].tau_s - tau).abs() < 1e-12 * tau,
+            "{}",
+            s.terms[0].tau_s
+        );
+    }
+
+    #[test]
+    fn one_material_twice_gives_its_own_series_scaled() {
+        // Analytic: a/E + b/E = (a + b)/E — the same τ_i, every modulus over a + b.
+        let p = one_arm();
+        let s = in_series(&[(&p, 0.84), (&p, 0.84)]).unwrap();
+        assert_eq!(s.len(), 1);
+        assert!((s.e0() - 1e7 / 1.68).abs() < 1e-9 * s.e0());
+        assert!((s.terms[0].tau_s - 1e-3).abs() < 1e-12);
+        assert!((s.terms[0].g - 0.9).abs() < 1e-9);
+    }
+
+    #[test]
+    fn two_polymers_in_series_reproduce_the_summed_compliance() {
+        // Two unlike series spanning eight decades of τ (a 20-term-like spread); the composed
+        // series against 1/Σ a_k/E*_k(ω) evaluated directly, ω over sixteen decades.
+        let a = PronySeries::from_moduli(
+            2e6,
+            &[
+                (3e8, 1e-7),
+                (1e9, 1e-5),
+                (5e8, 1e-3),
+                (1e8, 1e-1),
+                (2e7, 10.0),
+            ],
+        )
+        .unwrap();
+        let b = PronySeries::from_moduli(8e6, &[(4e8, 3e-6), (2e8, 2e-4), (3e7, 5e-2)]).unwrap();
+        let parts = [(&a, 1.0 - 0.16), (&b, 1.0 - 0.09)];
+        let s = in_series(&parts).unwrap();
+        assert_eq!(s.len(), 8);
+        for k in 0..=64 {
+            let omega = 10f64.powf(-4.0 + 0.25 * k as f64);
+            let want = summed(&parts, omega);
+            let got = s.complex_modulus(omega);
+            assert!(
+                (got - want).norm() < 1e-9 * want.norm(),
+                "ω {omega}: {got} vs {want}"
+            );
+        }
     }
 
     #[test]

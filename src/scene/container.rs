@@ -60,8 +60,12 @@ pub fn load(doc: &SceneDoc) -> Result<ContainerScene> {
                 if kind == crate::rig::container::contact_law::LawKind::PronyHertz {
                     // The Prony law needs a series (a constant or tabulated material has none).
                     if let Some(r) = &cl.resolved {
-                        r.0.prony_series("contact_law.material")
-                            .map_err(|e| doc.locate(e))?;
+                        let s0 =
+                            r.0.prony_series("contact_law.material")
+                                .map_err(|e| doc.locate(e))?;
+                        if let Some(r1) = &cl.second_resolved {
+                            check_unlike_arms(doc, &s0, r1)?;
+                        }
                     }
                 }
             }
@@ -157,4 +161,36 @@ fn name_step(e: crate::error::Error) -> crate::error::Error {
         }
         other => other,
     }
+}
+
+/// Two polymers' Prony beds: the unlike pairs' contact series has the arms of both
+/// (`material::prony::in_series`), and a DEM contact holds at most
+/// [`crate::contact::viscoelastic::DEM_MAX_ARMS`].
+fn check_unlike_arms(
+    doc: &SceneDoc,
+    s0: &crate::material::prony::PronySeries,
+    r1: &crate::rig::container::contact_props::ResolvedMaterial,
+) -> Result<()> {
+    let s1 =
+        r1.0.prony_series("contact_law.second_material")
+            .map_err(|e| doc.locate(e))?;
+    let max = crate::contact::viscoelastic::DEM_MAX_ARMS;
+    if s0.len() + s1.len() > max {
+        return Err(doc.locate(
+            InputError::key(
+                "contact_law.second_material",
+                format!(
+                    "the unlike pairs' contact series takes the arms of both polymers, {} + {} = {}, \
+                     and a DEM contact holds at most {max}: give the two series at most {max} terms \
+                     together (e.g. model = \"dmta\" with terms = {})",
+                    s0.len(),
+                    s1.len(),
+                    s0.len() + s1.len(),
+                    max.saturating_sub(s0.len()).max(1)
+                ),
+            )
+            .into(),
+        ));
+    }
+    Ok(())
 }

@@ -16,6 +16,12 @@
 //!   every frequency; no normal dashpot. The tangential spring is Mindlin's with
 //!   G = E'(f)/(2(1 + ν)) at the drive frequency and ζ_s from η(f) as above (the shear
 //!   loss as Kelvin–Voigt at the drive frequency: the Prony law is a normal law).
+//! - Mixed beds (`[particles.second]`): `hertz_mindlin` needs `[contact_law.second_material]`
+//!   and gives unlike pairs E* and G* of both (eq 5-5, 5-16). `prony_hertz` without it is one
+//!   polymer in two sizes (one series, R* and m* per pair); with it, two polymers: each
+//!   species' own series against its like and the walls, the unlike pairs' contact series
+//!   the two in series ([`crate::material::prony::in_series`], exact, the arms of both; a DEM
+//!   contact holds at most [`crate::contact::viscoelastic::DEM_MAX_ARMS`]), G* of both.
 //! - Friction coefficients: the scene's `particle_particle` and `particle_wall` values;
 //!   the tension policy: `contact_model.normal_tension`.
 //!
@@ -95,7 +101,8 @@ pub struct ContactLawSpec {
     /// The material built from `material` (set by the scene layer before the rig runs).
     #[serde(skip)]
     pub resolved: Option<ResolvedMaterial>,
-    /// A mixed bed's second species' material (`hertz_mindlin` only), as `material`.
+    /// A mixed bed's second species' material, as `material` (needed by `hertz_mindlin`;
+    /// for `prony_hertz` a second polymer, left out for one polymer in two sizes).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub second_material: Option<toml::Table>,
     /// Its Poisson ratio (default `poisson_ratio`).
@@ -135,6 +142,12 @@ pub struct LawPoint {
     /// Its η.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub second_loss_factor: Option<f64>,
+    /// Its Prony terms (a mixed Prony bed of two polymers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_prony_terms: Option<usize>,
+    /// The unlike pairs' contact series' terms (the two series in series, eq 5-5).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unlike_prony_terms: Option<usize>,
 }
 
 /// The laws of one operating point.
@@ -146,12 +159,13 @@ pub enum Laws {
     PronyHertz(Box<(PronyHertzLaw, PronyHertzLaw)>),
     /// Hertz–Mindlin per species pair of a mixed bed (particle–particle, particle–wall).
     MixedHertz(Box<(MixedHertz, MixedHertz)>),
-    /// Prony–Hertz per species pair of a mixed bed of one polymer in two sizes.
+    /// Prony–Hertz per species pair of a mixed bed (one polymer in two sizes, or two).
     MixedProny(Box<(MixedProny, MixedProny)>),
 }
 
-/// A mixed bed's Prony–Hertz law table (one polymer: every part has the same series; the
-/// pairs differ in R*, m* and friction).
+/// A mixed bed's Prony–Hertz law table (one polymer: every part has the same series, the
+/// pairs differ in R*, m* and friction; two polymers: each species' own series, the unlike
+/// pairs' the two in series).
 pub type MixedProny =
     crate::contact::mixed::MixedLaw<crate::contact::PronyNormal, crate::contact::MindlinCoulomb>;
 
@@ -187,11 +201,12 @@ fn grain_at(mat: &ResolvedMaterial, nu: f64, f_m: f64) -> Result<(Grain, f64, f6
 /// of the series.
 fn prony_laws(
     mat: &ResolvedMaterial,
+    section: &str,
     nu: f64,
     grain: &Grain,
     point: &mut LawPoint,
 ) -> Result<impl Fn(bool, f64) -> Result<PronyHertzLaw>> {
-    let series = mat.0.prony_series("contact_law.material")?;
+    let series = mat.0.prony_series(section)?;
     point.normal_damping_ratio = 0.0;
     point.prony_terms = Some(series.len());
     point.relaxed_modulus_pa = Some(series.e_inf());
@@ -242,30 +257,59 @@ pub fn laws_at(
         relaxed_modulus_pa: None,
         second_storage_modulus_pa: None,
         second_loss_factor: None,
+        second_prony_terms: None,
+        unlike_prony_terms: None,
     };
     let (mu_pp, mu_pw) = (pp.friction_coefficient, pw.friction_coefficient);
     if let (Some((mu_pp1, mu_pw1)), LawKind::PronyHertz) = (second_mu, spec.kind) {
-        // One polymer in two sizes: the same series for every pair, R* and m* from each
-        // contact's two bodies (eq 5-6, 6-23), the mean friction for unlike pairs.
-        if spec.second_resolved.is_some() {
-            return Err(Error::Invalid(
-                "contact_law: a mixed bed's prony_hertz law is one polymer in two sizes; two \
-                 materials' Prony series do not compose into one contact series (leave out \
-                 [contact_law.second_material])"
-                    .into(),
-            ));
-        }
-        let part = prony_laws(mat, nu, &grain, &mut point)?;
-        let pp = crate::contact::mixed::Mixed {
-            laws: [
-                part(false, mu_pp)?,
+        // R* and m* from each contact's two bodies (eq 5-6, 6-23), the mean friction for
+        // unlike pairs. One polymer in two sizes: the same series for every pair. Two
+        // polymers: each species' own series against its like and the walls, the unlike
+        // pairs' contact series of the two in series (eq 5-5 by the correspondence
+        // principle, `material::prony::in_series`).
+        let part = prony_laws(mat, "contact_law.material", nu, &grain, &mut point)?;
+        let (unlike, like1, wall1) = match spec.second_resolved.as_ref() {
+            None => (
                 part(false, 0.5 * (mu_pp + mu_pp1))?,
                 part(false, mu_pp1)?,
-            ],
+                part(true, mu_pw1)?,
+            ),
+            Some(mat1) => {
+                let nu1 = spec.second_poisson_ratio.unwrap_or(nu);
+                let (g1, e1, eta1) = grain_at(mat1, nu1, f_m)?;
+                let mut p1 = point;
+                let part1 = prony_laws(mat1, "contact_law.second_material", nu1, &g1, &mut p1)?;
+                point.second_storage_modulus_pa = Some(e1);
+                point.second_loss_factor = Some(eta1);
+                point.second_prony_terms = p1.prony_terms;
+                let s0 = mat.0.prony_series("contact_law.material")?;
+                let s1 = mat1.0.prony_series("contact_law.second_material")?;
+                let e_star = crate::material::prony::in_series(&[
+                    (&s0, 1.0 - nu * nu),
+                    (&s1, 1.0 - nu1 * nu1),
+                ])?;
+                point.unlike_prony_terms = Some(e_star.len());
+                let normal = PronyNormal::of_contact_series(&e_star).map_err(|e| {
+                    Error::Invalid(format!(
+                        "contact_law: the unlike pairs' contact series of [contact_law.material] \
+                         ({} terms) and [contact_law.second_material] ({} terms): {e}",
+                        s0.len(),
+                        s1.len()
+                    ))
+                })?;
+                let unlike = crate::contact::Composite {
+                    normal,
+                    tangential: grain.mindlin_with(&g1, 0.5 * (mu_pp + mu_pp1)),
+                };
+                (unlike, part1(false, mu_pp1)?, part1(true, mu_pw1)?)
+            }
+        };
+        let pp = crate::contact::mixed::Mixed {
+            laws: [part(false, mu_pp)?, unlike, like1],
             table: crate::contact::mixed::Table::Pairs,
         };
         let pw = crate::contact::mixed::Mixed {
-            laws: [part(true, mu_pw)?, part(true, mu_pw1)?, part(true, mu_pw1)?],
+            laws: [part(true, mu_pw)?, wall1, wall1],
             table: crate::contact::mixed::Table::Walls,
         };
         return Ok(Some((
@@ -317,7 +361,7 @@ pub fn laws_at(
             grain.hertz_mindlin(true, mu_pw, tension),
         ),
         _ => {
-            let law = prony_laws(mat, nu, &grain, &mut point)?;
+            let law = prony_laws(mat, "contact_law.material", nu, &grain, &mut point)?;
             Laws::PronyHertz(Box::new((law(false, mu_pp)?, law(true, mu_pw)?)))
         }
     };

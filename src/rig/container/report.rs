@@ -36,11 +36,16 @@ pub fn report(res: &ContainerResult) -> Report {
             ),
         );
         if let (Some(e), Some(eta)) = (l.second_storage_modulus_pa, l.second_loss_factor) {
+            let unlike = match (l.second_prony_terms, l.unlike_prony_terms) {
+                (Some(n1), Some(n)) => format!(
+                    "its own series ({n1} terms); unlike pairs: the two series in series \
+                     ({n} terms, eq 5-5), G* of both (eq 5-16)"
+                ),
+                _ => "unlike pairs: E*, G* of both (eq 5-5, 5-16)".to_string(),
+            };
             r.row_text(
                 "  second grain (mixed bed)",
-                format!(
-                    "E' = {e:.4e} Pa, η = {eta:.4}; unlike pairs: E*, G* of both (eq 5-5, 5-16)"
-                ),
+                format!("E' = {e:.4e} Pa, η = {eta:.4}; {unlike}"),
             );
         }
     }

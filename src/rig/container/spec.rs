@@ -618,15 +618,6 @@ impl ContainerScene {
             }
             if let Some(l) = &s.contact_law {
                 use super::contact_law::LawKind;
-                if l.kind == LawKind::PronyHertz && l.second_material.is_some() {
-                    return Err(bad(
-                        "contact_law.second_material",
-                        "a mixed bed's prony_hertz law is one polymer in two sizes: two \
-                         materials' Prony series do not compose into one contact series \
-                         (leave out [contact_law.second_material], or run hertz_mindlin)"
-                            .into(),
-                    ));
-                }
                 if l.kind == LawKind::HertzMindlin && l.second_material.is_none() {
                     return Err(bad(
                         "contact_law.second_material",
