@@ -532,3 +532,54 @@ fn two_thesis_series_in_series_reproduce_the_summed_compliance() {
     println!("40-term contact series: worst relative error {worst:.2e}");
     assert!(worst < 1e-9, "{worst}");
 }
+
+/// One polymer named twice is one polymer: the unlike pairs' contact series of the Table 3.1
+/// series with itself, (1 − ν²)/E + (1 − ν²)/E, is E/(2(1 − ν²)) — the like pair's contact
+/// (κ = 1/(2(1 − ν²)), the law checked against the drop rig above). A head-on impact of the two
+/// kinds rebounds the same to rounding (the composed series' τ_i and E_i differ from the
+/// originals in the last bits).
+#[test]
+fn one_polymer_named_twice_composes_to_its_own_contact() {
+    use grainrig::contact::{Composite, Grain, PronyHertzLaw, PronyNormal};
+    use grainrig::material::prony::{in_series, PronySeries};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/material/prony_table_3_1_20c.csv");
+    let terms = grainrig::material::import::read_relative_terms(&path).unwrap();
+    let series = PronySeries::new(3.3025169664537544e9, terms).unwrap();
+    let a = 1.0 - 0.16;
+    let star = in_series(&[(&series, a), (&series, a)]).unwrap();
+    assert_eq!(star.len(), series.len());
+    let grain = Grain {
+        youngs_modulus_pa: 4e6,
+        poisson_ratio: 0.4,
+        normal_damping_ratio: 0.0,
+        shear_damping_ratio: 0.0,
+    };
+    let e_of = |unlike: PronyNormal| {
+        let law = |normal: PronyNormal| -> PronyHertzLaw {
+            Composite {
+                normal,
+                tangential: grain.mindlin(false, 0.0),
+            }
+        };
+        let wall = law(PronyNormal::new(&series, 0.4, true).unwrap());
+        let like = law(PronyNormal::new(&series, 0.4, false).unwrap());
+        let pp = Mixed {
+            laws: [like, law(unlike), like],
+            table: Table::Pairs,
+        }
+        .law();
+        let pw = Mixed {
+            laws: [wall; 3],
+            table: Table::Walls,
+        }
+        .law();
+        let mut w = head_on(pp, pw, 0.0, 1e-7, 1.0);
+        w.run_prescribed(&AtRest, 30_000).unwrap();
+        w.vel[1].x - w.vel[0].x
+    };
+    let composed = e_of(PronyNormal::of_contact_series(&star).unwrap());
+    let own = e_of(PronyNormal::new(&series, 0.4, false).unwrap());
+    println!("one polymer twice: e = {composed:.12} against its own like-pair contact {own:.12}");
+    assert!((composed / own - 1.0).abs() < 1e-9, "{composed} vs {own}");
+}

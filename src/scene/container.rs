@@ -64,7 +64,7 @@ pub fn load(doc: &SceneDoc) -> Result<ContainerScene> {
                             r.0.prony_series("contact_law.material")
                                 .map_err(|e| doc.locate(e))?;
                         if let Some(r1) = &cl.second_resolved {
-                            check_unlike_arms(doc, &s0, r1)?;
+                            check_unlike_arms(doc, cl, &s0, r1)?;
                         }
                     }
                 }
@@ -163,34 +163,40 @@ fn name_step(e: crate::error::Error) -> crate::error::Error {
     }
 }
 
-/// Two polymers' Prony beds: the unlike pairs' contact series has the arms of both
-/// (`material::prony::in_series`), and a DEM contact holds at most
-/// [`crate::contact::viscoelastic::DEM_MAX_ARMS`].
+/// Two polymers' Prony beds: the unlike pairs' contact series (`material::prony::in_series`
+/// of the two with 1 − ν², eq 5-5) must exist — every part needs E_∞ > 0 — and fit a DEM
+/// contact, at most [`crate::contact::viscoelastic::DEM_MAX_ARMS`] arms (the arms of both
+/// where their relaxation times differ).
 fn check_unlike_arms(
     doc: &SceneDoc,
+    cl: &crate::rig::container::contact_law::ContactLawSpec,
     s0: &crate::material::prony::PronySeries,
     r1: &crate::rig::container::contact_props::ResolvedMaterial,
 ) -> Result<()> {
-    let s1 =
-        r1.0.prony_series("contact_law.second_material")
-            .map_err(|e| doc.locate(e))?;
+    let key = "contact_law.second_material";
+    let s1 = r1.0.prony_series(key).map_err(|e| doc.locate(e))?;
+    let (nu0, nu1) = (
+        cl.poisson_ratio,
+        cl.second_poisson_ratio.unwrap_or(cl.poisson_ratio),
+    );
+    let located = |msg: String| doc.locate(InputError::key(key, msg).into());
+    let star = crate::material::prony::in_series(&[(s0, 1.0 - nu0 * nu0), (&s1, 1.0 - nu1 * nu1)])
+        .map_err(|e| {
+            located(format!(
+                "the unlike pairs' contact series of [contact_law.material] and this one: {e}"
+            ))
+        })?;
     let max = crate::contact::viscoelastic::DEM_MAX_ARMS;
-    if s0.len() + s1.len() > max {
-        return Err(doc.locate(
-            InputError::key(
-                "contact_law.second_material",
-                format!(
-                    "the unlike pairs' contact series takes the arms of both polymers, {} + {} = {}, \
-                     and a DEM contact holds at most {max}: give the two series at most {max} terms \
-                     together (e.g. model = \"dmta\" with terms = {})",
-                    s0.len(),
-                    s1.len(),
-                    s0.len() + s1.len(),
-                    max.saturating_sub(s0.len()).max(1)
-                ),
-            )
-            .into(),
-        ));
+    if star.len() > max {
+        return Err(located(format!(
+            "the unlike pairs' contact series takes the arms of both polymers, {} + {} = {}, \
+             and a DEM contact holds at most {max}: give the two series at most {max} terms \
+             together (e.g. model = \"dmta\" with terms = {})",
+            s0.len(),
+            s1.len(),
+            star.len(),
+            max.saturating_sub(s0.len()).max(1)
+        )));
     }
     Ok(())
 }
