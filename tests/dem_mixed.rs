@@ -287,6 +287,22 @@ fn mixed_scene_inputs_are_checked() {
         e.contains("field 'contact_law.second_material'") && e.contains("20 + 20 = 40"),
         "{e}"
     );
+    // A second material on a bed of one species is refused, not ignored.
+    let one = root.join("rigs/container-vertical-50hz-prony-hertz.toml");
+    let text = std::fs::read_to_string(&one).unwrap();
+    let doc = grainrig::scene::SceneDoc::from_text(
+        &one,
+        &format!("{text}\n[contact_law.second_material]\n{}", prony(35.0)),
+    )
+    .unwrap();
+    let e = grainrig::scene::run(&doc, &grainrig::scene::RunOptions::default())
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("field 'contact_law.second_material'") && e.contains("one species"),
+        "{e}"
+    );
 }
 
 /// A mixed bed of one polymer in two sizes under the Prony–Hertz contact: a head-on impact of

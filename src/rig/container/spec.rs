@@ -627,6 +627,22 @@ impl ContainerScene {
                     ));
                 }
             }
+        } else if let Some(l) = &s.contact_law {
+            let named = if l.second_material.is_some() {
+                Some("contact_law.second_material")
+            } else if l.second_poisson_ratio.is_some() {
+                Some("contact_law.second_poisson_ratio")
+            } else {
+                None
+            };
+            if let Some(key) = named {
+                return Err(bad(
+                    key,
+                    "is the second species' (a mixed bed), but the bed has one species: add \
+                     [particles.second] or leave it out"
+                        .into(),
+                ));
+            }
         }
         if let Some(f) = s.particle_particle.invalid_field() {
             return Err(bad(
