@@ -316,10 +316,7 @@ fn mixed_scene_inputs_are_checked() {
 #[test]
 fn an_unlike_prony_pair_takes_both_radii_and_masses() {
     use grainrig::contact::{Composite, Grain, PronyHertzLaw, PronyNormal};
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/material/prony_table_3_1_20c.csv");
-    let terms = grainrig::material::import::read_relative_terms(&path).unwrap();
-    let series = grainrig::material::prony::PronySeries::new(3.3025169664537544e9, terms).unwrap();
+    let series = table_3_1();
     let grain = Grain {
         youngs_modulus_pa: 4e6,
         poisson_ratio: 0.4,
@@ -348,22 +345,8 @@ fn an_unlike_prony_pair_takes_both_radii_and_masses() {
     let e = (w.vel[1].x - w.vel[0].x) / v;
     let r_star = R0 * R1 / (R0 + R1);
     let m_star = M0 * M1 / (M0 + M1);
-    let rig = |radius_m: f64| {
-        grainrig::rig::drop::Drop {
-            radius_m,
-            mass_kg: m_star,
-            poisson_ratio: 0.4,
-            series: series.clone(),
-            impact_velocity_m_s: v,
-            gravity_m_s2: 0.0,
-            observe_before_s: 1e-5,
-            observe_after_s: 1e-4,
-        }
-        .simulate(dt)
-        .unwrap()
-        .rebound_velocity_m_s
-            / v
-    };
+    assert_eq!(v, 1.0, "the drop rig runs at 1 m/s");
+    let rig = |radius_m: f64| drop_rig_e(&series, radius_m, m_star, 0.4, dt);
     let (want, with_r0) = (rig(r_star / 4.0), rig(R0 / 4.0));
     println!(
         "unlike Prony pair: e = {e:.6}, drop rig with R*/4 and m* {want:.6} (with R₀/4: {with_r0:.6}); \
@@ -485,22 +468,8 @@ fn an_unlike_prony_pair_of_two_polymers_takes_both_in_series() {
     let by_hand = PronySeries::from_moduli(einf_star, &[(e0_star - einf_star, tau_star)]).unwrap();
     let r_star = R0 * R1 / (R0 + R1);
     let m_star = M0 * M1 / (M0 + M1);
-    let rig = |series: &PronySeries| {
-        grainrig::rig::drop::Drop {
-            radius_m: r_star,
-            mass_kg: m_star,
-            poisson_ratio: 0.0,
-            series: series.clone(),
-            impact_velocity_m_s: v,
-            gravity_m_s2: 0.0,
-            observe_before_s: 1e-5,
-            observe_after_s: 1e-4,
-        }
-        .simulate(dt)
-        .unwrap()
-        .rebound_velocity_m_s
-            / v
-    };
+    assert_eq!(v, 1.0, "the drop rig runs at 1 m/s");
+    let rig = |series: &PronySeries| drop_rig_e(series, r_star, m_star, 0.0, dt);
     let want = rig(&by_hand);
     // The softer of the two alone (the SLS against itself, E/(2a)) would rebound otherwise.
     let sls_alone =
@@ -527,12 +496,9 @@ fn an_unlike_prony_pair_of_two_polymers_takes_both_in_series() {
 /// over eighteen decades of ω — the relaxation times of Table 3.1 span 1e-9 to 1e2 s.
 #[test]
 fn two_thesis_series_in_series_reproduce_the_summed_compliance() {
-    use grainrig::material::prony::{in_series, PronySeries};
+    use grainrig::material::prony::in_series;
     use nalgebra::Complex;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/material/prony_table_3_1_20c.csv");
-    let terms = grainrig::material::import::read_relative_terms(&path).unwrap();
-    let s0 = PronySeries::new(3.3025169664537544e9, terms).unwrap();
+    let s0 = table_3_1();
     let s1 = s0.shifted(-1.7, 1.05).unwrap();
     let a = 1.0 - 0.16;
     let star = in_series(&[(&s0, a), (&s1, a)]).unwrap();
@@ -557,11 +523,8 @@ fn two_thesis_series_in_series_reproduce_the_summed_compliance() {
 #[test]
 fn one_polymer_named_twice_composes_to_its_own_contact() {
     use grainrig::contact::{Composite, Grain, PronyHertzLaw, PronyNormal};
-    use grainrig::material::prony::{in_series, PronySeries};
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("fixtures/material/prony_table_3_1_20c.csv");
-    let terms = grainrig::material::import::read_relative_terms(&path).unwrap();
-    let series = PronySeries::new(3.3025169664537544e9, terms).unwrap();
+    use grainrig::material::prony::in_series;
+    let series = table_3_1();
     let a = 1.0 - 0.16;
     let star = in_series(&[(&series, a), (&series, a)]).unwrap();
     assert_eq!(star.len(), series.len());
@@ -598,4 +561,37 @@ fn one_polymer_named_twice_composes_to_its_own_contact() {
     let own = e_of(PronyNormal::new(&series, 0.4, false).unwrap());
     println!("one polymer twice: e = {composed:.12} against its own like-pair contact {own:.12}");
     assert!((composed / own - 1.0).abs() < 1e-9, "{composed} vs {own}");
+}
+
+/// The thesis's Table 3.1 series at 20 °C (E_0 from the master curve, fixtures).
+fn table_3_1() -> grainrig::material::prony::PronySeries {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fixtures/material/prony_table_3_1_20c.csv");
+    let terms = grainrig::material::import::read_relative_terms(&path).unwrap();
+    grainrig::material::prony::PronySeries::new(3.3025169664537544e9, terms).unwrap()
+}
+
+/// The drop-test rig's coefficient of restitution: a sphere of `radius_m`, `mass_kg` and
+/// Poisson ratio `nu` under `series` on its rigid plate at 1 m/s, no gravity, step `dt`
+/// (the rig's own leapfrog, [`grainrig::rig::drop::Drop`]).
+fn drop_rig_e(
+    series: &grainrig::material::prony::PronySeries,
+    radius_m: f64,
+    mass_kg: f64,
+    nu: f64,
+    dt: f64,
+) -> f64 {
+    grainrig::rig::drop::Drop {
+        radius_m,
+        mass_kg,
+        poisson_ratio: nu,
+        series: series.clone(),
+        impact_velocity_m_s: 1.0,
+        gravity_m_s2: 0.0,
+        observe_before_s: 1e-5,
+        observe_after_s: 1e-4,
+    }
+    .simulate(dt)
+    .unwrap()
+    .rebound_velocity_m_s
 }
