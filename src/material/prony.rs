@@ -444,6 +444,27 @@ mod tests {
     }
 
     #[test]
+    fn nearly_coincident_relaxation_times_still_compose() {
+        // The same spectrum 2.3e-10 apart in τ (no merge at 1e-12): the poles of the summed
+        // compliance come in close pairs; the composition still reproduces the direct sum.
+        let a =
+            PronySeries::from_moduli(2e6, &[(3e8, 1e-7), (1e9, 1e-5), (5e8, 1e-3), (1e8, 1e-1)])
+                .unwrap();
+        let b = a.shifted(1e-10, 1.0).unwrap();
+        let parts = [(&a, 0.84), (&b, 0.84)];
+        let s = in_series(&parts).unwrap();
+        for k in 0..=64 {
+            let omega = 10f64.powf(-4.0 + 0.25 * k as f64);
+            let want = summed(&parts, omega);
+            let got = s.complex_modulus(omega);
+            assert!(
+                (got - want).norm() < 1e-9 * want.norm(),
+                "ω {omega}: {got} vs {want}"
+            );
+        }
+    }
+
+    #[test]
     fn rejects_bad_series() {
         let t = |g, tau_s| PronyTerm { g, tau_s };
         assert!(PronySeries::new(0.0, vec![t(0.5, 1.0)]).is_err());
