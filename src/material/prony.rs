@@ -385,6 +385,19 @@ mod tests {
         Complex::new(1.0, 0.0) / c
     }
 
+    /// `s` against [`summed`] to 1e-9, ω from 1e-4 to 1e12 rad/s (a quarter decade apart).
+    fn assert_reproduces(s: &PronySeries, parts: &[(&PronySeries, f64)]) {
+        for k in 0..=64 {
+            let omega = 10f64.powf(-4.0 + 0.25 * k as f64);
+            let want = summed(parts, omega);
+            let got = s.complex_modulus(omega);
+            assert!(
+                (got - want).norm() < 1e-9 * want.norm(),
+                "ω {omega}: {got} vs {want}"
+            );
+        }
+    }
+
     #[test]
     fn a_standard_linear_solid_in_series_with_a_spring_is_one() {
         // Analytic: SLS (E_∞ 1 MPa, E_1 9 MPa, τ 1 ms) in series with a spring E_2 = 5 MPa:
@@ -432,15 +445,7 @@ mod tests {
         let parts = [(&a, 1.0 - 0.16), (&b, 1.0 - 0.09)];
         let s = in_series(&parts).unwrap();
         assert_eq!(s.len(), 8);
-        for k in 0..=64 {
-            let omega = 10f64.powf(-4.0 + 0.25 * k as f64);
-            let want = summed(&parts, omega);
-            let got = s.complex_modulus(omega);
-            assert!(
-                (got - want).norm() < 1e-9 * want.norm(),
-                "ω {omega}: {got} vs {want}"
-            );
-        }
+        assert_reproduces(&s, &parts);
     }
 
     #[test]
@@ -453,15 +458,7 @@ mod tests {
         let b = a.shifted(1e-10, 1.0).unwrap();
         let parts = [(&a, 0.84), (&b, 0.84)];
         let s = in_series(&parts).unwrap();
-        for k in 0..=64 {
-            let omega = 10f64.powf(-4.0 + 0.25 * k as f64);
-            let want = summed(&parts, omega);
-            let got = s.complex_modulus(omega);
-            assert!(
-                (got - want).norm() < 1e-9 * want.norm(),
-                "ω {omega}: {got} vs {want}"
-            );
-        }
+        assert_reproduces(&s, &parts);
     }
 
     #[test]

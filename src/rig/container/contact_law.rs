@@ -51,6 +51,7 @@ use super::contact_props::ResolvedMaterial;
 use crate::contact::{Grain, HertzMindlinLaw, PronyHertzLaw, PronyNormal, TensionMode};
 use crate::dem::params::PairParams;
 use crate::error::{Error, Result};
+use crate::material::prony::PronySeries;
 use serde::{Deserialize, Serialize};
 
 /// The contact law family.
@@ -196,27 +197,27 @@ fn grain_at(mat: &ResolvedMaterial, nu: f64, f_m: f64) -> Result<(Grain, f64, f6
     Ok((grain, e, eta))
 }
 
-/// The Prony–Hertz law of one pair type from the material's series — `(wall, μ)` → the law
-/// against a wall or another sphere of the polymer, with friction μ — and the point's report
-/// of the series.
+/// The Prony–Hertz law of one pair type from a material's `series` — `(wall, μ)` → the law
+/// against a wall or another sphere of the polymer, with friction μ.
 fn prony_laws(
-    mat: &ResolvedMaterial,
-    section: &str,
+    series: PronySeries,
     nu: f64,
     grain: &Grain,
-    point: &mut LawPoint,
-) -> Result<impl Fn(bool, f64) -> Result<PronyHertzLaw>> {
-    let series = mat.0.prony_series(section)?;
-    point.normal_damping_ratio = 0.0;
-    point.prony_terms = Some(series.len());
-    point.relaxed_modulus_pa = Some(series.e_inf());
+) -> impl Fn(bool, f64) -> Result<PronyHertzLaw> {
     let grain = *grain;
-    Ok(move |wall: bool, mu: f64| -> Result<PronyHertzLaw> {
+    move |wall: bool, mu: f64| -> Result<PronyHertzLaw> {
         Ok(crate::contact::Composite {
             normal: PronyNormal::new(&series, nu, wall)?,
             tangential: grain.mindlin(wall, mu),
         })
-    })
+    }
+}
+
+/// The point's report of the (first) material's series: no normal dashpot, its terms and E_∞.
+fn report_series(point: &mut LawPoint, series: &PronySeries) {
+    point.normal_damping_ratio = 0.0;
+    point.prony_terms = Some(series.len());
+    point.relaxed_modulus_pa = Some(series.e_inf());
 }
 
 /// The laws a point at `frequency_hz` is shaken with, or `None` for the linear law. A mixed
@@ -267,7 +268,9 @@ pub fn laws_at(
         // polymers: each species' own series against its like and the walls, the unlike
         // pairs' contact series of the two in series (eq 5-5 by the correspondence
         // principle, `material::prony::in_series`).
-        let part = prony_laws(mat, "contact_law.material", nu, &grain, &mut point)?;
+        let s0 = mat.0.prony_series("contact_law.material")?;
+        report_series(&mut point, &s0);
+        let part = prony_laws(s0.clone(), nu, &grain);
         let (unlike, like1, wall1) = match spec.second_resolved.as_ref() {
             None => (
                 part(false, 0.5 * (mu_pp + mu_pp1))?,
@@ -277,13 +280,10 @@ pub fn laws_at(
             Some(mat1) => {
                 let nu1 = spec.second_poisson_ratio.unwrap_or(nu);
                 let (g1, e1, eta1) = grain_at(mat1, nu1, f_m)?;
-                let mut p1 = point;
-                let part1 = prony_laws(mat1, "contact_law.second_material", nu1, &g1, &mut p1)?;
+                let s1 = mat1.0.prony_series("contact_law.second_material")?;
                 point.second_storage_modulus_pa = Some(e1);
                 point.second_loss_factor = Some(eta1);
-                point.second_prony_terms = p1.prony_terms;
-                let s0 = mat.0.prony_series("contact_law.material")?;
-                let s1 = mat1.0.prony_series("contact_law.second_material")?;
+                point.second_prony_terms = Some(s1.len());
                 let e_star = crate::material::prony::in_series(&[
                     (&s0, 1.0 - nu * nu),
                     (&s1, 1.0 - nu1 * nu1),
@@ -301,6 +301,7 @@ pub fn laws_at(
                     normal,
                     tangential: grain.mindlin_with(&g1, 0.5 * (mu_pp + mu_pp1)),
                 };
+                let part1 = prony_laws(s1, nu1, &g1);
                 (unlike, part1(false, mu_pp1)?, part1(true, mu_pw1)?)
             }
         };
@@ -361,7 +362,9 @@ pub fn laws_at(
             grain.hertz_mindlin(true, mu_pw, tension),
         ),
         _ => {
-            let law = prony_laws(mat, "contact_law.material", nu, &grain, &mut point)?;
+            let series = mat.0.prony_series("contact_law.material")?;
+            report_series(&mut point, &series);
+            let law = prony_laws(series, nu, &grain);
             Laws::PronyHertz(Box::new((law(false, mu_pp)?, law(true, mu_pw)?)))
         }
     };
