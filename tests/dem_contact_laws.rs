@@ -361,3 +361,48 @@ fn prony_contact_remembers_its_dent_after_opening() {
     assert!((w.ledger.viscous_normal_j / lost - 1.0).abs() < 1e-3);
     assert!(w.ledger.residual_j().abs() < 1e-4 * lost);
 }
+
+/// Under a law whose open contacts remember (the Prony–Hertz dent recovering), skipping the
+/// listed pairs that stay apart changes no bit either: 24 Table 3.1 spheres shaken 0.05 s
+/// end with the same state, contact history and ledger as with every pair's history read
+/// at every step (the pair index renewed before each step, as after any change to it).
+#[test]
+fn skipping_apart_pairs_changes_no_bit_under_a_remembering_law() {
+    use grainrig::dem::Motion;
+    let bed = small_bed();
+    let (g, series, dt) = (grain(4.0e6, 0.18), table_3_1(), 1e-5);
+    let prony = |wall: bool| PronyHertzLaw {
+        normal: PronyNormal::new(&series, 0.4, wall).unwrap(),
+        tangential: g.mindlin(wall, 1.0),
+    };
+    let a = shake(&bed, prony(false), prony(true), dt, 0.05, 1);
+    let walls = box_walls(bed.spec.inner_size_m, None);
+    let esc = escape_planes(&walls, Some(0.1));
+    let mut b = bed
+        .world_with(prony(false), prony(true), walls, esc, Some(dt))
+        .unwrap();
+    let m = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, V3::z());
+    b.set_box(m.displacement(0.0), m.displacement(-dt));
+    b.reset_ledger();
+    for _ in 0..a.steps {
+        b.restore_pairs(&[]);
+        b.run_prescribed(&m, 1).unwrap();
+    }
+    let listed = a.pairs().map_or(0, |p| p.len());
+    assert!(
+        a.pairs_to_visit() < listed,
+        "{} of {listed}",
+        a.pairs_to_visit()
+    );
+    assert!(a.stats.pp_contacts > 0, "{:?}", a.stats);
+    assert_eq!(a.pos, b.pos);
+    assert_eq!(a.vel, b.vel);
+    assert_eq!(a.omega, b.omega);
+    assert_eq!(a.pairs(), b.pairs());
+    assert_eq!(a.wall_contacts, b.wall_contacts);
+    let (la, lb) = (&a.ledger, &b.ledger);
+    assert_eq!(
+        serde_json::to_string(la).unwrap(),
+        serde_json::to_string(lb).unwrap()
+    );
+}

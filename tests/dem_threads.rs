@@ -1,6 +1,7 @@
 //! DEM on two threads: a bed large enough to be split into force domains gives the same
 //! bits on 1 and 2 threads (positions, velocities, spins, contact history and the whole
-//! energy ledger), and its ledger still closes.
+//! energy ledger), and its ledger still closes; skipping the pairs that stay apart changes
+//! no bit either.
 
 use grainrig::dem::engine::{World, WorldSpec, DOMAINS, PARALLEL_MIN_PARTICLES};
 use grainrig::dem::lattice::lattice_positions;
@@ -78,7 +79,7 @@ fn two_threads_give_the_same_bits_as_one() {
     assert_eq!(bits(&a.pos), bits(&b.pos));
     assert_eq!(bits(&a.vel), bits(&b.vel));
     assert_eq!(bits(&a.omega), bits(&b.omega));
-    assert_eq!(a.pairs, b.pairs);
+    assert_eq!(a.pairs(), b.pairs());
     assert_eq!(a.wall_contacts, b.wall_contacts);
     let la = serde_json::to_string(&a.ledger).unwrap();
     let lb = serde_json::to_string(&b.ledger).unwrap();
@@ -117,7 +118,7 @@ fn twenty_thousand_spheres_give_the_same_bits_on_two_threads() {
     assert_eq!(la, lb);
     assert_eq!(bits(&a.pos), bits(&b.pos));
     assert_eq!(bits(&a.omega), bits(&b.omega));
-    assert_eq!(a.pairs, b.pairs);
+    assert_eq!(a.pairs(), b.pairs());
     assert!(a.ledger.dissipated_j() > 0.0);
     assert!(a.ledger.relative_closure_error() < 5e-4);
 }
@@ -155,4 +156,49 @@ fn lattice_fill_is_inside_and_apart() {
     let mean_step: f64 =
         p.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>() / (p.len() - 1) as f64;
     assert!(mean_step < 4.0 * R, "mean step {mean_step} m");
+}
+
+/// Step `w` `steps` times with the force pass reading every listed pair's history at every
+/// step (the pair index renewed before each, as after any change to the list): the pass as
+/// it was before it skipped pairs that stay apart.
+fn shake_visiting_every_pair(mut w: World, steps: u64) -> World {
+    w.threads = 1;
+    let m = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, Vector3::z());
+    w.set_box(m.displacement(0.0), m.displacement(-w.dt));
+    w.reset_ledger();
+    for _ in 0..steps {
+        w.restore_pairs(&[]);
+        w.run_prescribed(&m, 1).unwrap();
+    }
+    w
+}
+
+/// Skipping the listed pairs that stay apart changes no bit: a 2 400-sphere bed (two
+/// domains and their crossing pairs) shaken 600 steps, contacts forming, sliding and
+/// opening, ends with the same state, contact history and ledger as the same bed with
+/// every pair visited at every step — while most of the list is skipped.
+#[test]
+fn skipping_pairs_long_apart_changes_no_bit() {
+    let w0 = lattice_world(2400, 0.72, 0.48);
+    let a = shake(w0.clone(), 1, 600);
+    let b = shake_visiting_every_pair(w0, 600);
+    let listed = a.pairs().map_or(0, |p| p.len());
+    assert!(
+        a.pairs_to_visit() < listed / 2,
+        "{} of {listed} pairs visited",
+        a.pairs_to_visit()
+    );
+    assert!(
+        a.stats.sliding_contacts > 0 && a.rebuilds > 1,
+        "{:?}",
+        a.stats
+    );
+    assert_eq!(bits(&a.pos), bits(&b.pos));
+    assert_eq!(bits(&a.vel), bits(&b.vel));
+    assert_eq!(bits(&a.omega), bits(&b.omega));
+    assert_eq!(a.pairs(), b.pairs());
+    assert_eq!(a.wall_contacts, b.wall_contacts);
+    let la = serde_json::to_string(&a.ledger).unwrap();
+    let lb = serde_json::to_string(&b.ledger).unwrap();
+    assert_eq!(la, lb);
 }

@@ -215,7 +215,9 @@ impl NormalLaw for HertzNormal {
 
     #[inline(always)]
     fn apart(&self, s: &mut StaggeredSpring) {
-        *s = StaggeredSpring::APART;
+        if *s != StaggeredSpring::APART {
+            *s = StaggeredSpring::APART;
+        }
     }
 
     /// 8/15 E*√R* δ^{5/2} (J).

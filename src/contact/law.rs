@@ -203,6 +203,8 @@ pub trait NormalLaw: Copy + Debug + Send + Sync {
 
     /// The pair is listed (a neighbour) but not touching this step, and its state holds no
     /// memory ([`Self::remembers`] is false): set it to that of a contact known to be apart.
+    /// Called for every listed open pair at every step — most of a bed's list: write only
+    /// when the state differs, so that a pair long apart leaves its cache line clean.
     fn apart(&self, s: &mut Self::State);
 
     /// Whether an open contact's state still holds memory that must go on evolving while it

@@ -188,7 +188,10 @@ impl NormalLaw for LinearNormal {
 
     #[inline(always)]
     fn apart(&self, s: &mut PreviousOverlap) {
-        s.delta_prev = 0.0;
+        // `!=` so that NaN (unknown) is reset too.
+        if s.delta_prev != 0.0 {
+            s.delta_prev = 0.0;
+        }
     }
 
     /// ½k_nδ² (J).

@@ -14,7 +14,8 @@
 
 use super::forces::{self, Acc, Fault, ForceSums, Kin};
 pub use super::forces::{
-    DOMAINS, PARALLEL_MIN_PARTICLES, WALL_APART, WALL_RECOVERING, WALL_TOUCHING,
+    DOMAINS, PARALLEL_MIN_PARTICLES, PREFETCH_MIN_PARTICLES, WALL_APART, WALL_RECOVERING,
+    WALL_TOUCHING,
 };
 use super::ledger::Ledger;
 use super::motion::Motion;
@@ -493,6 +494,7 @@ pub struct World<L: ContactLaw = LinearLaw> {
     inv_mass: Vec<f64>,
     inv_inertia: Vec<f64>,
     wall_coeffs: Vec<Coeffs<L>>,
+    /// Force accumulators: zero between steps (the update clears what the force pass filled).
     acc: Vec<Acc>,
     /// Gravity, m/s².
     pub gravity: V3,
@@ -518,8 +520,13 @@ pub struct World<L: ContactLaw = LinearLaw> {
     pub box_x: V3,
     /// Box displacement Xₙ₋₁, m.
     pub box_x_prev: V3,
-    /// Neighbour pairs with contact history (`None` when particles cannot meet: N < 2).
-    pub pairs: Option<Vec<Pair<L>>>,
+    /// Neighbour pairs with contact history (`None` when particles cannot meet: N < 2);
+    /// read through [`World::pairs`], changed only through the engine's methods, which keep
+    /// `near` in step with it.
+    pairs: Option<Vec<Pair<L>>>,
+    /// Per pair of `pairs`, in the same order: its particles and whether the force pass
+    /// must visit its history while it is apart ([`forces::Near`]).
+    near: Vec<forces::Near>,
     ref_pos: Vec<V3>,
     ref_radius: Vec<f64>,
     /// Verlet skin, m.
@@ -646,7 +653,6 @@ struct MoveCtx<'a> {
     mass: &'a [f64],
     inv_mass: &'a [f64],
     inv_inertia: &'a [f64],
-    acc: &'a [Acc],
     g: V3,
     dt: f64,
     alpha: f64,
@@ -686,14 +692,17 @@ impl MoveSums {
 
 impl MoveCtx<'_> {
     /// The leapfrog update (eq 6-14, 6-15, 6-16) of particles `off..off + pos.len()` with
-    /// their work terms at the mid-step velocity; `Err(i)` names a particle whose force is
-    /// not finite.
+    /// their work terms at the mid-step velocity, clearing each particle's accumulator
+    /// `acc` once read (for the next force pass: one pass over them, not two); `Err(i)`
+    /// names a particle whose force is not finite (its accumulator and the rest left as
+    /// they are).
     fn integrate(
         &self,
         off: usize,
         pos: &mut [V3],
         vel: &mut [V3],
         omega: &mut [V3],
+        acc: &mut [Acc],
     ) -> std::result::Result<MoveSums, usize> {
         let (g, dt, alpha) = (self.g, self.dt, self.alpha);
         let mut s = MoveSums {
@@ -711,15 +720,19 @@ impl MoveCtx<'_> {
         let bodies = self.mass[range.clone()]
             .iter()
             .zip(&self.inv_mass[range.clone()])
-            .zip(&self.inv_inertia[range.clone()])
-            .zip(&self.acc[range]);
+            .zip(&self.inv_inertia[range])
+            .zip(acc.iter_mut());
         let state = pos.iter_mut().zip(vel.iter_mut()).zip(omega.iter_mut());
-        for (li, (((x, v), w), (((m, inv_m), inv_i), a))) in state.zip(bodies).enumerate() {
+        for (li, (((x, v), w), (((m, inv_m), inv_i), a_slot))) in state.zip(bodies).enumerate() {
             let i = off + li;
+            let a = *a_slot;
             let f = a.force;
-            if !(f.iter().all(|v| v.is_finite())) || !a.torque.iter().all(|v| v.is_finite()) {
+            // One test for six components: their sum is finite only if each is (barring
+            // overflow of finite forces near 1e308 N, which this reports too).
+            if !(f.sum() + a.torque.sum()).is_finite() {
                 return Err(i);
             }
+            *a_slot = Acc::default();
             let (m, inv_m, inv_i) = (*m, *inv_m, *inv_i);
             let unbalanced = f + g * m;
             let ub = unbalanced.norm();
@@ -758,11 +771,13 @@ impl MoveCtx<'_> {
                 s.w_ds += a.t_ds.dot(&wbar);
                 *w = w_new;
             }
-            if s.escaped.is_none() {
-                let rel = x_new - self.box_next;
-                if self.escape.iter().any(|e| e.normal.dot(&rel) < e.offset) {
-                    s.escaped = Some(i);
-                }
+            let rel = x_new - self.box_next;
+            let out = self
+                .escape
+                .iter()
+                .fold(false, |o, e| o | (e.normal.dot(&rel) < e.offset));
+            if out && s.escaped.is_none() {
+                s.escaped = Some(i);
             }
         }
         Ok(s)
@@ -869,6 +884,7 @@ impl<L: ContactLaw> World<L> {
             threads: default_threads(),
             domains: domain_starts(n),
             pair_starts: Vec::new(),
+            near: Vec::new(),
             species: vec![0; n],
             pos: spec.positions,
             radius: spec.radii,
@@ -1068,6 +1084,32 @@ impl<L: ContactLaw> World<L> {
         self.single_dirty = true;
     }
 
+    /// The neighbour pairs and their contact history (`None` when particles cannot meet:
+    /// N < 2), ordered by force domain, then (i, j).
+    pub fn pairs(&self) -> Option<&[Pair<L>]> {
+        self.pairs.as_deref()
+    }
+
+    /// How many listed pairs the next force pass reads the contact history of: those
+    /// touching at the last step, recovering or just opened, and every pair after a change
+    /// to the list; the others are apart in their law's apart state and skipped.
+    pub fn pairs_to_visit(&self) -> usize {
+        self.near.iter().filter(|p| p.visit).count()
+    }
+
+    /// Index `pairs` afresh for the force pass, every pair to be visited at the next step
+    /// (after any change to the list or its history).
+    fn index_pairs(&mut self) {
+        self.near.clear();
+        if let Some(pairs) = &self.pairs {
+            self.near.extend(pairs.iter().map(|p| forces::Near {
+                i: p.i,
+                j: p.j,
+                visit: true,
+            }));
+        }
+    }
+
     /// Rebuild the neighbour list with a cell grid, keeping the contact history.
     pub fn rebuild_neighbours(&mut self) {
         let Some(old) = self.pairs.take() else {
@@ -1179,6 +1221,7 @@ impl<L: ContactLaw> World<L> {
         self.pair_starts
             .extend((0..=classes).map(|c| pairs.partition_point(|p| key(p).0 < c)));
         self.pairs = Some(pairs);
+        self.index_pairs();
         self.ref_pos.clone_from(&self.pos);
         self.ref_radius.clone_from(&self.radius);
     }
@@ -1210,6 +1253,7 @@ impl<L: ContactLaw> World<L> {
                 p.coeffs = self.pp.coefficients(&bodies);
             }
         }
+        self.index_pairs();
         self.single_dirty = true;
         self.recheck_time_step()
     }
@@ -1237,6 +1281,7 @@ impl<L: ContactLaw> World<L> {
                 }
             }
         }
+        self.index_pairs();
         let nw = self.walls.len();
         for i in 0..self.pos.len() {
             let rel = self.pos[i] - self.box_x;
@@ -1271,6 +1316,7 @@ impl<L: ContactLaw> World<L> {
                 }
             }
         }
+        self.index_pairs();
     }
 
     fn needs_rebuild(&self) -> bool {
@@ -1323,24 +1369,28 @@ impl<L: ContactLaw> World<L> {
             wall_coeffs: &self.wall_coeffs,
             box_x: self.box_x,
             vw: (self.box_x - self.box_x_prev) / dt,
+            prefetch: n >= PREFETCH_MIN_PARTICLES,
         };
         let mut no_pairs: [Pair<L>; 0] = [];
         let pairs: &mut [Pair<L>] = match self.pairs.as_mut() {
             Some(p) => p.as_mut_slice(),
             None => &mut no_pairs,
         };
+        let near = &mut self.near[..];
         let ps = &self.pair_starts;
         let at = |c: usize| ps.get(c).copied().unwrap_or(0);
         let forces = if split {
             let s1 = self.domains[1];
             let (own, cross) = pairs.split_at_mut(at(2));
             let (p0, p1) = own.split_at_mut(at(1));
+            let (own_n, cross_n) = near.split_at_mut(at(2));
+            let (n0, n1) = own_n.split_at_mut(at(1));
             let (a0, a1) = self.acc.split_at_mut(s1);
             let (w0, w1) = self.wall_contacts.split_at_mut(s1 * nw);
             let (t0, t1) = self.wall_touching.split_at_mut(s1 * nw);
             let kin = &kin;
-            let mut job0 = move || forces::domain_forces(kin, p0, (w0, t0), a0, 0);
-            let mut job1 = move || forces::domain_forces(kin, p1, (w1, t1), a1, s1);
+            let mut job0 = move || forces::domain_forces(kin, (p0, n0), (w0, t0), a0, 0);
+            let mut job1 = move || forces::domain_forces(kin, (p1, n1), (w1, t1), a1, s1);
             let (r0, r1) = if par {
                 rayon::join(job0, job1)
             } else {
@@ -1349,14 +1399,18 @@ impl<L: ContactLaw> World<L> {
             r0.and_then(|mut s| {
                 s.join(&r1?);
                 let mut sc = ForceSums::default();
-                forces::pair_forces(kin, cross, &mut self.acc, 0, &mut sc)?;
+                forces::pair_forces(kin, (cross, cross_n), &mut self.acc, 0, &mut sc)?;
                 s.join(&sc);
                 Ok(s)
             })
         } else {
             let walls = (&mut self.wall_contacts[..], &mut self.wall_touching[..]);
-            forces::domain_forces(&kin, pairs, walls, &mut self.acc, 0)
+            forces::domain_forces(&kin, (pairs, near), walls, &mut self.acc, 0)
         };
+        if forces.is_err() {
+            // A pass stopped part way leaves partial sums: the next starts from zero.
+            self.acc.fill(Acc::default());
+        }
         let fs = match forces {
             Ok(s) => s,
             Err(Fault::NanPair { a, b }) => {
@@ -1391,7 +1445,6 @@ impl<L: ContactLaw> World<L> {
             mass: &self.mass,
             inv_mass: &self.inv_mass,
             inv_inertia: &self.inv_inertia,
-            acc: &self.acc,
             g: self.gravity,
             dt,
             alpha: self.local_damping,
@@ -1404,9 +1457,10 @@ impl<L: ContactLaw> World<L> {
             let (x0, x1) = self.pos.split_at_mut(s1);
             let (v0, v1) = self.vel.split_at_mut(s1);
             let (o0, o1) = self.omega.split_at_mut(s1);
+            let (a0, a1) = self.acc.split_at_mut(s1);
             let mv = &mv;
-            let mut job0 = move || mv.integrate(0, x0, v0, o0);
-            let mut job1 = move || mv.integrate(s1, x1, v1, o1);
+            let mut job0 = move || mv.integrate(0, x0, v0, o0, a0);
+            let mut job1 = move || mv.integrate(s1, x1, v1, o1, a1);
             let (r0, r1) = if par {
                 rayon::join(job0, job1)
             } else {
@@ -1417,12 +1471,15 @@ impl<L: ContactLaw> World<L> {
                 Ok(m)
             })
         } else {
-            mv.integrate(0, &mut self.pos, &mut self.vel, &mut self.omega)
+            let (x, v, o) = (&mut self.pos, &mut self.vel, &mut self.omega);
+            mv.integrate(0, x, v, o, &mut self.acc)
         };
         let m = match moved {
             Ok(m) => m,
             Err(i) => {
                 let f = self.acc[i].force;
+                // The update stopped short of clearing every accumulator.
+                self.acc.fill(Acc::default());
                 return Err(sim_err(
                     t,
                     Some(i),

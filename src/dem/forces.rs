@@ -151,14 +151,52 @@ pub(crate) struct Kin<'a, L: ContactLaw> {
     pub box_x: V3,
     /// Wall velocity over the last step, m/s.
     pub vw: V3,
+    /// Prefetch the second particle's data [`PREFETCH_PAIRS`] pairs ahead (large beds).
+    pub prefetch: bool,
 }
 
-/// The particle–particle contacts of `pairs`, adding into `acc` (which holds particles
-/// `off..off + acc.len()`) in list order.
+/// How many pairs ahead the pair loop of a large bed asks for the second particle's data
+/// ([`Kin::prefetch`]).
+pub const PREFETCH_PAIRS: usize = 8;
+
+/// Beds of at least this many particles prefetch ([`Kin::prefetch`]): below it the
+/// particles' data stay in the core's own caches and the hints only cost instructions.
+pub const PREFETCH_MIN_PARTICLES: usize = 2000;
+
+/// A neighbour pair as the force pass first sees it: the two particles, and whether its
+/// history ([`Pair`]) must be read while the pair is apart. `visit` is false only once the
+/// pass has reset an open pair's state to its law's apart state (no memory:
+/// [`NormalLaw::apart`], which leaves an apart state unchanged); while the pair stays open
+/// the pass then skips its 100-odd bytes of history — most of a neighbour list, so most of
+/// the list's memory traffic. Any change to the list or its history sets every `visit`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Near {
+    pub i: u32,
+    pub j: u32,
+    pub visit: bool,
+}
+
+/// Ask the CPU to start loading the cache line holding `p` (a hint: no effect on the
+/// result, and no fault for any address).
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: PREFETCHT0 is part of SSE, which every x86-64 CPU has; it reads nothing
+    // architecturally and never faults, whatever the address.
+    unsafe {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
+/// The particle–particle contacts of `pairs` (with their index `near`, the same length),
+/// adding into `acc` (which holds particles `off..off + acc.len()`) in list order.
 #[inline(always)]
 pub(crate) fn pair_forces<L: ContactLaw>(
     k: &Kin<'_, L>,
-    pairs: &mut [Pair<L>],
+    (pairs, near): (&mut [Pair<L>], &mut [Near]),
     acc: &mut [Acc],
     off: usize,
     s: &mut ForceSums,
@@ -171,13 +209,37 @@ pub(crate) fn pair_forces<L: ContactLaw>(
     let np = k.pos.len();
     let (pos, vel, omega, radius) = (k.pos, &k.vel[..np], &k.omega[..np], &k.radius[..np]);
     let na = acc.len();
-    for p in pairs.iter_mut() {
-        let (a, b) = (p.i as usize, p.j as usize);
+    let ahead = PREFETCH_PAIRS;
+    assert_eq!(pairs.len(), near.len());
+    for q in 0..near.len() {
+        if k.prefetch {
+            if let Some(next) = near.get(q + ahead) {
+                let jn = next.j as usize;
+                prefetch(pos.as_ptr().wrapping_add(jn));
+                prefetch(vel.as_ptr().wrapping_add(jn));
+                prefetch(omega.as_ptr().wrapping_add(jn));
+                prefetch(radius.as_ptr().wrapping_add(jn));
+                let aj = acc.as_ptr().wrapping_add(jn.wrapping_sub(off));
+                prefetch(aj);
+                prefetch((aj as *const u8).wrapping_add(std::mem::size_of::<Acc>() - 1));
+                if next.visit {
+                    let h = pairs.as_ptr().wrapping_add(q + ahead);
+                    prefetch(h);
+                    prefetch((h as *const u8).wrapping_add(std::mem::size_of::<Pair<L>>() - 1));
+                }
+            }
+        }
+        let (a, b) = (near[q].i as usize, near[q].j as usize);
         assert!(a < np && b < np && a >= off && b >= off && a - off < na && b - off < na);
         let d = pos[b] - pos[a];
         let dist2 = d.norm_squared();
         let rsum = radius[a] + radius[b];
         if dist2 >= rsum * rsum || dist2.is_nan() {
+            if !near[q].visit && !dist2.is_nan() {
+                // Apart since a step that left it in its apart state: nothing to do.
+                continue;
+            }
+            let p = &mut pairs[q];
             if p.touching {
                 // The contact opened this step.
                 p.touching = false;
@@ -208,12 +270,15 @@ pub(crate) fn pair_forces<L: ContactLaw>(
                 nlaw.recover(&p.coeffs.0, &mut p.normal, overlap, dt, &mut s.known);
             } else {
                 nlaw.apart(&mut p.normal);
+                near[q].visit = false;
             }
             if dist2.is_nan() {
                 return Err(Fault::NanPair { a, b });
             }
             continue;
         }
+        let p = &mut pairs[q];
+        near[q].visit = true;
         let dist = dist2.sqrt();
         let n = d / dist;
         let delta = rsum - dist;
@@ -306,6 +371,15 @@ pub(crate) fn wall_forces<L: ContactLaw>(
         let (vi, wi, r) = (*vi, *wi, *r);
         let mine = &mut contacts[li * nw..(li + 1) * nw];
         let mine_t = &mut touching[li * nw..(li + 1) * nw];
+        // Most particles of a bed are clear of every wall and hold no wall state: one
+        // branch-free pass over the planes finds them (the same dw as below; a NaN is not
+        // clear, so the per-wall pass reports it).
+        let clear = k.walls.iter().fold(true, |c, wall| {
+            c & (wall.normal.dot(&rel) - wall.offset >= r)
+        });
+        if clear && mine_t.iter().all(|&t| t == WALL_APART) {
+            continue;
+        }
         for (w, (wall, t)) in k.walls.iter().zip(mine_t.iter_mut()).enumerate() {
             let dw = wall.normal.dot(&rel) - wall.offset;
             if dw < 0.0 && escape[w] {
@@ -385,16 +459,15 @@ pub(crate) fn wall_forces<L: ContactLaw>(
     Ok(())
 }
 
-/// One domain's force pass: clear its accumulators, its own pairs, then its particles'
-/// walls.
+/// One domain's force pass: its own pairs, then its particles' walls, adding into
+/// accumulators the last update cleared (the world keeps them zero between steps).
 pub(crate) fn domain_forces<L: ContactLaw>(
     k: &Kin<'_, L>,
-    pairs: &mut [Pair<L>],
+    pairs: (&mut [Pair<L>], &mut [Near]),
     walls: (&mut [WallContact<L>], &mut [u8]),
     acc: &mut [Acc],
     off: usize,
 ) -> Result<ForceSums, Fault> {
-    acc.iter_mut().for_each(|a| *a = Acc::default());
     let mut s = ForceSums::default();
     pair_forces(k, pairs, acc, off, &mut s)?;
     wall_forces(k, walls.0, walls.1, acc, off, &mut s)?;

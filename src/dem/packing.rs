@@ -907,7 +907,7 @@ fn relid(w: &World, walls: Vec<Wall>, escape: Vec<Wall>) -> Result<World> {
     if w2.has_rotation() {
         w2.omega.clone_from(&w.omega);
     }
-    if let Some(p) = w.pairs.as_ref() {
+    if let Some(p) = w.pairs() {
         let hist: Vec<Pair> = p.iter().filter(|p| p.touching).map(Pair::history).collect();
         w2.restore_pairs(&hist);
     }
@@ -1323,8 +1323,7 @@ impl Bed {
             velocities: world.vel.clone(),
             omegas: world.omega.clone(),
             pairs: world
-                .pairs
-                .as_ref()
+                .pairs()
                 .map(|p| p.iter().filter(|p| p.touching).map(Pair::history).collect())
                 .unwrap_or_default(),
             wall_fs: world

@@ -67,7 +67,7 @@ impl BedSampler {
         }
         self.touched.iter_mut().for_each(|t| *t = false);
         self.touched.resize(n, false);
-        if let Some(pairs) = &w.pairs {
+        if let Some(pairs) = w.pairs() {
             for p in pairs.iter().filter(|p| p.touching) {
                 self.touched[p.i as usize] = true;
                 self.touched[p.j as usize] = true;
