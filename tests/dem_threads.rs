@@ -183,6 +183,11 @@ fn skipping_pairs_long_apart_changes_no_bit() {
     let a = shake(w0.clone(), 1, 600);
     let b = shake_visiting_every_pair(w0, 600);
     let listed = a.pairs().map_or(0, |p| p.len());
+    println!(
+        "{} of {listed} listed pairs read at the next step ({} touching)",
+        a.pairs_to_visit(),
+        a.stats.pp_contacts
+    );
     assert!(
         a.pairs_to_visit() < listed / 2,
         "{} of {listed} pairs visited",

@@ -1030,6 +1030,7 @@ impl<L: ContactLaw> World<L> {
                 .pairs
                 .as_ref()
                 .map_or(0, |p| p.capacity() * size_of::<Pair<L>>())
+            + self.near.capacity() * size_of::<forces::Near>()
     }
 
     /// Number of force domains ([`super::forces`]): 1 below [`PARALLEL_MIN_PARTICLES`]
@@ -1102,6 +1103,7 @@ impl<L: ContactLaw> World<L> {
     fn index_pairs(&mut self) {
         self.near.clear();
         if let Some(pairs) = &self.pairs {
+            self.near.reserve_exact(pairs.len());
             self.near.extend(pairs.iter().map(|p| forces::Near {
                 i: p.i,
                 j: p.j,

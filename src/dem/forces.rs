@@ -159,8 +159,10 @@ pub(crate) struct Kin<'a, L: ContactLaw> {
 /// ([`Kin::prefetch`]).
 pub const PREFETCH_PAIRS: usize = 8;
 
-/// Beds of at least this many particles prefetch ([`Kin::prefetch`]): below it the
-/// particles' data stay in the core's own caches and the hints only cost instructions.
+/// Beds of at least this many particles prefetch ([`Kin::prefetch`]). Below it the
+/// particles' data fit the core's own caches (a 2 000-sphere world is about 1.8 MB);
+/// measured (alternating, one thread, a loaded machine): 200 000 spheres 1.06× faster with
+/// the pair index and the prefetch together, 200 and 2 000 inside the machine's scatter.
 pub const PREFETCH_MIN_PARTICLES: usize = 2000;
 
 /// A neighbour pair as the force pass first sees it: the two particles, and whether its
