@@ -52,6 +52,19 @@ fn shake(mut w: World, threads: usize, steps: u64) -> World {
     w
 }
 
+/// The same positions, velocities and spins bit for bit, the same contact table and wall
+/// contacts, and the same ledger.
+fn assert_same_world(a: &World, b: &World) {
+    assert_eq!(bits(&a.pos), bits(&b.pos));
+    assert_eq!(bits(&a.vel), bits(&b.vel));
+    assert_eq!(bits(&a.omega), bits(&b.omega));
+    assert_eq!(a.pairs(), b.pairs());
+    assert_eq!(a.wall_contacts, b.wall_contacts);
+    let la = serde_json::to_string(&a.ledger).unwrap();
+    let lb = serde_json::to_string(&b.ledger).unwrap();
+    assert_eq!(la, lb);
+}
+
 fn bits(v: &[Vector3<f64>]) -> Vec<[u64; 3]> {
     v.iter()
         .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
@@ -76,14 +89,7 @@ fn two_threads_give_the_same_bits_as_one() {
         a.rebuilds > 1,
         "the neighbour list was rebuilt during the run"
     );
-    assert_eq!(bits(&a.pos), bits(&b.pos));
-    assert_eq!(bits(&a.vel), bits(&b.vel));
-    assert_eq!(bits(&a.omega), bits(&b.omega));
-    assert_eq!(a.pairs(), b.pairs());
-    assert_eq!(a.wall_contacts, b.wall_contacts);
-    let la = serde_json::to_string(&a.ledger).unwrap();
-    let lb = serde_json::to_string(&b.ledger).unwrap();
-    assert_eq!(la, lb);
+    assert_same_world(&a, &b);
     assert_eq!(a.ledger.friction_j.to_bits(), b.ledger.friction_j.to_bits());
     assert_eq!(
         a.ledger.wall_work_j.to_bits(),
@@ -198,12 +204,5 @@ fn skipping_pairs_long_apart_changes_no_bit() {
         "{:?}",
         a.stats
     );
-    assert_eq!(bits(&a.pos), bits(&b.pos));
-    assert_eq!(bits(&a.vel), bits(&b.vel));
-    assert_eq!(bits(&a.omega), bits(&b.omega));
-    assert_eq!(a.pairs(), b.pairs());
-    assert_eq!(a.wall_contacts, b.wall_contacts);
-    let la = serde_json::to_string(&a.ledger).unwrap();
-    let lb = serde_json::to_string(&b.ledger).unwrap();
-    assert_eq!(la, lb);
+    assert_same_world(&a, &b);
 }
