@@ -159,11 +159,13 @@ pub(crate) struct Kin<'a, L: ContactLaw> {
 /// ([`Kin::prefetch`]).
 pub const PREFETCH_PAIRS: usize = 8;
 
-/// Beds of at least this many particles prefetch ([`Kin::prefetch`]). Below it the
-/// particles' data fit the core's own caches (a 2 000-sphere world is about 1.8 MB);
-/// measured (alternating, one thread, a loaded machine): 200 000 spheres 1.06× faster with
-/// the pair index and the prefetch together, 200 and 2 000 inside the machine's scatter.
-pub const PREFETCH_MIN_PARTICLES: usize = 2000;
+/// Beds of at least this many particles prefetch ([`Kin::prefetch`]): their world (about
+/// 900 bytes per particle, 45 MB here) outgrows the machine's 32 MB last-level cache.
+/// Measured alternating on one thread (a loaded machine, same bits): at 200 000 spheres the
+/// pass with the pair index and the prefetch 1.06× the one before (median of 3); at 2 000
+/// the prefetch cost about 3 % (2.107 s without it against 2.186 s with it, median of 7).
+/// 20 000 is not measured.
+pub const PREFETCH_MIN_PARTICLES: usize = 50_000;
 
 /// A neighbour pair as the force pass first sees it: the two particles, and whether its
 /// history ([`Pair`]) must be read while the pair is apart. `visit` is false only once the
