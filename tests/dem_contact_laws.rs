@@ -166,10 +166,25 @@ fn shake<L: grainrig::contact::ContactLaw>(
     secs: f64,
     threads: usize,
 ) -> World<L> {
+    shake_with_code(bed, pp, pw, dt, secs, threads, true)
+}
+
+/// [`shake`] with the choice of the engine's instruction-set copy (`wide`: x86-64-v3 where
+/// the CPU has it, else the portable one; [`grainrig::dem::isa`]).
+fn shake_with_code<L: grainrig::contact::ContactLaw>(
+    bed: &packing::Bed,
+    pp: L,
+    pw: L,
+    dt: f64,
+    secs: f64,
+    threads: usize,
+    wide: bool,
+) -> World<L> {
     let walls = box_walls(bed.spec.inner_size_m, None);
     let esc = escape_planes(&walls, Some(0.1));
     let mut w = bed.world_with(pp, pw, walls, esc, Some(dt)).unwrap();
     w.threads = threads;
+    w.set_wide_code(wide);
     let m = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, V3::z());
     use grainrig::dem::Motion;
     w.set_box(m.displacement(0.0), m.displacement(-dt));
@@ -362,6 +377,24 @@ fn prony_contact_remembers_its_dent_after_opening() {
     assert!(w.ledger.residual_j().abs() < 1e-4 * lost);
 }
 
+/// Two worlds end in the same state bit for bit: positions, velocities, spins, contact
+/// history, wall contacts and ledger (some particle pairs touching).
+macro_rules! same {
+    ($a:expr, $b:expr) => {{
+        let (a, b) = ($a, $b);
+        assert!(a.stats.pp_contacts > 0, "{:?}", a.stats);
+        assert_eq!(a.pos, b.pos);
+        assert_eq!(a.vel, b.vel);
+        assert_eq!(a.omega, b.omega);
+        assert_eq!(a.pairs(), b.pairs());
+        assert_eq!(a.wall_contacts, b.wall_contacts);
+        assert_eq!(
+            serde_json::to_string(&a.ledger).unwrap(),
+            serde_json::to_string(&b.ledger).unwrap()
+        );
+    }};
+}
+
 /// Under a law whose open contacts remember (the Prony–Hertz dent recovering), skipping the
 /// listed pairs that stay apart changes no bit either: 24 Table 3.1 spheres shaken 0.05 s
 /// end with the same state, contact history and ledger as with every pair's history read
@@ -394,15 +427,27 @@ fn skipping_apart_pairs_changes_no_bit_under_a_remembering_law() {
         "{} of {listed}",
         a.pairs_to_visit()
     );
-    assert!(a.stats.pp_contacts > 0, "{:?}", a.stats);
-    assert_eq!(a.pos, b.pos);
-    assert_eq!(a.vel, b.vel);
-    assert_eq!(a.omega, b.omega);
-    assert_eq!(a.pairs(), b.pairs());
-    assert_eq!(a.wall_contacts, b.wall_contacts);
-    let (la, lb) = (&a.ledger, &b.ledger);
-    assert_eq!(
-        serde_json::to_string(la).unwrap(),
-        serde_json::to_string(lb).unwrap()
+    same!(&a, &b);
+}
+
+/// The engine's x86-64-v3 copy and its portable copy ([`grainrig::dem::isa`]) give the same
+/// bits under the non-linear laws too (square roots, powers, the Prony arms' exponential
+/// decay): 24 Table 3.1 spheres shaken 0.05 s under Hertz–Mindlin and under Prony–Hertz.
+#[test]
+fn wide_and_portable_code_give_the_same_bits_under_the_nonlinear_laws() {
+    let bed = small_bed();
+    let (g, series, dt) = (grain(4.0e6, 0.18), table_3_1(), 1e-5);
+    let prony = |wall: bool| PronyHertzLaw {
+        normal: PronyNormal::new(&series, 0.4, wall).unwrap(),
+        tangential: g.mindlin(wall, 1.0),
+    };
+    let hm = |wall: bool| g.hertz_mindlin(wall, 1.0, TensionMode::Clamp);
+    println!(
+        "x86-64-v3 copy available: {}",
+        grainrig::dem::isa::available()
     );
+    let run = |wide| shake_with_code(&bed, hm(false), hm(true), dt, 0.05, 1, wide);
+    same!(run(true), run(false));
+    let run = |wide| shake_with_code(&bed, prony(false), prony(true), dt, 0.05, 1, wide);
+    same!(run(true), run(false));
 }

@@ -206,3 +206,26 @@ fn skipping_pairs_long_apart_changes_no_bit() {
     );
     assert_same_world(&a, &b);
 }
+
+/// The force pass and the update compiled for x86-64-v3 (AVX2, FMA: the default where the
+/// CPU has them) and for baseline x86-64 give the same bits ([`grainrig::dem::isa`]): a
+/// 2 400-sphere bed, two force domains on two threads, 600 steps. On a CPU without the wider
+/// set both runs take the portable copy (the test then says so and still compares them).
+#[test]
+fn wide_and_portable_code_give_the_same_bits() {
+    let w0 = lattice_world(2400, 0.72, 0.48);
+    let mut portable = w0.clone();
+    assert!(!portable.set_wide_code(false));
+    let mut wide = w0;
+    let on = wide.set_wide_code(true);
+    assert_eq!(on, grainrig::dem::isa::available());
+    println!("x86-64-v3 copy in use: {on}");
+    let a = shake(wide, 2, 600);
+    let b = shake(portable, 2, 600);
+    assert!(
+        a.stats.sliding_contacts > 0 && a.rebuilds > 1,
+        "{:?}",
+        a.stats
+    );
+    assert_same_world(&a, &b);
+}

@@ -50,7 +50,7 @@ PY
 g=(); l=()
 for i in $(seq 1 "$rounds"); do
   # grainrig: one repeat on one thread, through the scene as `grainrig run` shakes it
-  gs=$(cd "$root" && "$bin" bench --threads 1 --repeats 1 2>/dev/null | awk -F'|' '/^\| container/ {split($6, a, " "); print a[1]}')
+  gs=$(cd "$root" && "$bin" bench --threads 1 --repeats 1 2>/dev/null | awk -F'|' '/^\| container/ {split($7, a, " "); print a[1]}')
   # LIGGGHTS: the second run's loop time (the shaking phase)
   (cd "$work" && liggghts -in in.damper200 -screen screen.txt -log log.liggghts >/dev/null 2>&1) || { echo "liggghts failed; see $work/screen.txt" >&2; cat "$work/screen.txt" >&2 || true; exit 1; }
   ls=$(grep "Loop time of" "$work/log.liggghts" | tail -n1 | awk '{print $4}')

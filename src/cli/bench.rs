@@ -1,4 +1,4 @@
-//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--repeats 5] [--duration S] [--set KEY=VALUE …]`
+//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--code wide,portable] [--repeats 5] [--duration S] [--set KEY=VALUE …]`
 //!
 //! The DEM speed table: each container scene's first operating point, shaken from its
 //! settled bed through the rig exactly as `grainrig run` shakes it, `--repeats` times on
@@ -8,6 +8,8 @@
 //! per second, the process's peak resident memory and the world's own heap per particle,
 //! and the physical result (dissipated power, ledger closure) with whether it has the same
 //! bits as on the first thread count, so speed is never bought with a different answer.
+//! `--code` compares the engine's two instruction-set copies ([`grainrig::dem::isa`]) the
+//! same way, alternating with the thread counts.
 
 use grainrig::dem::packing;
 use grainrig::rig::container::{self, run::run_point, Lid, PointOptions};
@@ -22,6 +24,10 @@ pub struct Args {
     /// Thread counts to compare, comma-separated (capped at the machine's cores).
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub threads: Vec<usize>,
+    /// Which copy of the engine's hot loops to time, comma-separated: `wide` (x86-64-v3,
+    /// AVX2/FMA: the default where the CPU has it) and/or `portable` (baseline x86-64).
+    #[arg(long, value_delimiter = ',', default_value = "wide")]
+    pub code: Vec<Code>,
     /// Repeats per scene and thread count (the median is reported; at least 1).
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
@@ -33,12 +39,22 @@ pub struct Args {
     pub set: Vec<String>,
 }
 
+/// The engine's instruction-set copy a bench row runs ([`grainrig::dem::isa`]).
+#[derive(Debug, Clone, Copy, PartialEq, clap::ValueEnum)]
+pub enum Code {
+    /// x86-64-v3 where the CPU has it (else the portable copy, and the row says so).
+    Wide,
+    /// Baseline x86-64.
+    Portable,
+}
+
 /// One table row.
 struct Row {
     scene: String,
     particles: usize,
     steps: u64,
     threads: usize,
+    code: &'static str,
     wall_s: Vec<f64>,
     cpu_s: Vec<f64>,
     power_w: f64,
@@ -56,6 +72,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut threads: Vec<usize> = a.threads.iter().map(|&t| t.clamp(1, cores)).collect();
     threads.dedup();
+    let mut codes = a.code.clone();
+    codes.dedup();
+    let wide_name = if grainrig::dem::isa::available() {
+        "x86-64-v3"
+    } else {
+        "portable (no x86-64-v3 on this CPU)"
+    };
+    let code_name = |c: Code| match c {
+        Code::Wide => wide_name,
+        Code::Portable => "portable",
+    };
+    // Every (thread count, code) pair, alternated within each repeat.
+    let variants: Vec<(usize, Code)> = threads
+        .iter()
+        .flat_map(|&t| codes.iter().map(move |&c| (t, c)))
+        .collect();
     if a.threads.iter().any(|&t| t > cores) {
         eprintln!("note: thread counts above this machine's {cores} cores were capped to {cores}");
     }
@@ -65,7 +97,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     // One bar over every timed run (the runs' own shaking bars stay hidden inside it).
     let mut bar = grainrig::progress::Progress::new(
         "bench",
-        (scenes.len() * repeats * threads.len()) as u64,
+        (scenes.len() * repeats * variants.len()) as u64,
         "runs",
     );
     for path in &scenes {
@@ -137,12 +169,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         };
         heap.push((doc.stem(), bytes, n));
         let first = rows.len();
-        for t in &threads {
+        for &(t, c) in &variants {
             rows.push(Row {
                 scene: doc.stem(),
                 particles: prep.bed.positions.len(),
                 steps: 0,
-                threads: *t,
+                threads: t,
+                code: code_name(c),
                 wall_s: Vec::new(),
                 cpu_s: Vec::new(),
                 power_w: f64::NAN,
@@ -152,8 +185,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         let mut reference = None;
         for _ in 0..repeats {
-            for (k, &t) in threads.iter().enumerate() {
+            for (k, &(t, c)) in variants.iter().enumerate() {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+                grainrig::dem::isa::set_portable_only(c == Code::Portable);
                 let c0 = cpu_seconds();
                 let r = pool.install(|| run_point(&s, &prep, &point, &PointOptions::default()))?;
                 let cpu = cpu_seconds() - c0;
@@ -174,9 +208,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     bar.finish();
+    grainrig::dem::isa::set_portable_only(false);
     let peak = peak_rss_bytes();
-    println!("| scene | particles | steps | threads | wall s median (min–max) | particle-steps/s | CPU s median | particle-steps per CPU-s | peak RSS MB | world bytes/particle | power W | closure | same bits as first |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| scene | particles | steps | threads | code | wall s median (min–max) | particle-steps/s | CPU s median | particle-steps per CPU-s | peak RSS MB | world bytes/particle | power W | closure | same bits as first |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let mut w = r.wall_s.clone();
         w.sort_by(f64::total_cmp);
@@ -190,11 +225,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .find(|h| h.0 == r.scene)
             .map_or(f64::NAN, |h| h.1 as f64 / h.2.max(1) as f64);
         println!(
-            "| {} | {} | {} | {} | {:.3} ({:.3}–{:.3}) | {:.3e} | {:.2} | {:.3e} | {} | {:.0} | {:.6} | {:.2e} | {} |",
+            "| {} | {} | {} | {} | {} | {:.3} ({:.3}–{:.3}) | {:.3e} | {:.2} | {:.3e} | {} | {:.0} | {:.6} | {:.2e} | {} |",
             r.scene,
             r.particles,
             r.steps,
             r.threads,
+            r.code,
             med,
             lo,
             hi,
@@ -209,7 +245,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     println!(
-        "(wall s: the shaking phase only, median of {repeats}; thread counts alternate within each repeat; \
+        "(wall s: the shaking phase only, median of {repeats}; thread counts (and codes) alternate within each repeat; \
+         code: the instruction set of the engine's hot loops (same bits in either); \
          CPU s: this process's user + system time over the whole point (shaking, the rig's calibration run and \
          the analysis; all threads), which stays meaningful on a loaded machine for one thread; \
          peak RSS: this whole process (VmHWM); world bytes/particle: the DEM world's own heap)"

@@ -120,7 +120,11 @@ fn recoverable(e0: f64, e_inf: f64, a_geom: f64, st: &PronyScalars) -> f64 {
 /// is zero and so is the recoverable energy U (nothing to return on unloading to zero
 /// force); the dent's depth δ = ψ^{2/3} is then computed only when `dent` asks for it (a
 /// cube root: the DEM's open contacts, which only need ψ, leave δ as it was).
-#[inline]
+///
+/// Always inlined, so that the DEM's force pass compiles it into each of its instruction-set
+/// copies (`dem::isa`); left to the compiler it stayed a call of the baseline copy,
+/// 27 % of a Prony bed's run (README, contact laws in the DEM).
+#[inline(always)]
 fn advance(
     f: &StepFactors<'_>,
     h: &mut [f64],

@@ -17,6 +17,7 @@ pub use super::forces::{
     DOMAINS, PARALLEL_MIN_PARTICLES, PREFETCH_MIN_PARTICLES, WALL_APART, WALL_RECOVERING,
     WALL_TOUCHING,
 };
+use super::isa;
 use super::ledger::Ledger;
 use super::motion::Motion;
 use super::params::{ContactOptions, PairParams, ShearRotation};
@@ -562,6 +563,8 @@ pub struct World<L: ContactLaw = LinearLaw> {
     /// First pair of each class in `pairs`: the domains' own pairs, then the crossing ones,
     /// then the end.
     pair_starts: Vec<usize>,
+    /// Run the hot loops' x86-64-v3 copy ([`super::isa`]; same bits as the portable one).
+    wide: bool,
 }
 
 /// The default thread count of a world: the current rayon pool's size (the global pool
@@ -696,6 +699,7 @@ impl MoveCtx<'_> {
     /// `acc` once read (for the next force pass: one pass over them, not two); `Err(i)`
     /// names a particle whose force is not finite (its accumulator and the rest left as
     /// they are).
+    #[inline(always)]
     fn integrate(
         &self,
         off: usize,
@@ -882,6 +886,7 @@ impl<L: ContactLaw> World<L> {
             single: None,
             single_dirty: true,
             threads: default_threads(),
+            wide: isa::default_wide(),
             domains: domain_starts(n),
             pair_starts: Vec::new(),
             near: Vec::new(),
@@ -1096,6 +1101,15 @@ impl<L: ContactLaw> World<L> {
     /// to the list; the others are apart in their law's apart state and skipped.
     pub fn pairs_to_visit(&self) -> usize {
         self.near.iter().filter(|p| p.visit).count()
+    }
+
+    /// Choose the copy of the force pass and the update the steps run: `true` (the default
+    /// where the CPU has it) the one compiled for x86-64-v3, `false` the portable baseline
+    /// ([`super::isa`]). Both give the same bits; this exists to compare them. Returns
+    /// whether the wide copy is now in use (never where the CPU lacks it).
+    pub fn set_wide_code(&mut self, on: bool) -> bool {
+        self.wide = on && isa::available();
+        self.wide
     }
 
     /// Index `pairs` afresh for the force pass, every pair to be visited at the next step
@@ -1355,6 +1369,7 @@ impl<L: ContactLaw> World<L> {
         let nw = self.walls.len();
         let split = self.domains.len() == 3;
         let par = split && self.threads > 1;
+        let wide = self.wide;
 
         // ---- forces at tₙ: each domain's pairs and walls, then the crossing pairs ----
         let kin = Kin {
@@ -1391,8 +1406,16 @@ impl<L: ContactLaw> World<L> {
             let (w0, w1) = self.wall_contacts.split_at_mut(s1 * nw);
             let (t0, t1) = self.wall_touching.split_at_mut(s1 * nw);
             let kin = &kin;
-            let mut job0 = move || forces::domain_forces(kin, (p0, n0), (w0, t0), a0, 0);
-            let mut job1 = move || forces::domain_forces(kin, (p1, n1), (w1, t1), a1, s1);
+            let mut job0 = move || {
+                isa::run(wide, || {
+                    forces::domain_forces(kin, (p0, n0), (w0, t0), a0, 0)
+                })
+            };
+            let mut job1 = move || {
+                isa::run(wide, || {
+                    forces::domain_forces(kin, (p1, n1), (w1, t1), a1, s1)
+                })
+            };
             let (r0, r1) = if par {
                 rayon::join(job0, job1)
             } else {
@@ -1401,13 +1424,19 @@ impl<L: ContactLaw> World<L> {
             r0.and_then(|mut s| {
                 s.join(&r1?);
                 let mut sc = ForceSums::default();
-                forces::pair_forces(kin, (cross, cross_n), &mut self.acc, 0, &mut sc)?;
+                let acc = &mut self.acc;
+                isa::run(wide, || {
+                    forces::pair_forces(kin, (cross, cross_n), acc, 0, &mut sc)
+                })?;
                 s.join(&sc);
                 Ok(s)
             })
         } else {
             let walls = (&mut self.wall_contacts[..], &mut self.wall_touching[..]);
-            forces::domain_forces(&kin, (pairs, near), walls, &mut self.acc, 0)
+            let acc = &mut self.acc;
+            isa::run(wide, || {
+                forces::domain_forces(&kin, (pairs, near), walls, acc, 0)
+            })
         };
         if forces.is_err() {
             // A pass stopped part way leaves partial sums: the next starts from zero.
@@ -1461,8 +1490,8 @@ impl<L: ContactLaw> World<L> {
             let (o0, o1) = self.omega.split_at_mut(s1);
             let (a0, a1) = self.acc.split_at_mut(s1);
             let mv = &mv;
-            let mut job0 = move || mv.integrate(0, x0, v0, o0, a0);
-            let mut job1 = move || mv.integrate(s1, x1, v1, o1, a1);
+            let mut job0 = move || isa::run(wide, || mv.integrate(0, x0, v0, o0, a0));
+            let mut job1 = move || isa::run(wide, || mv.integrate(s1, x1, v1, o1, a1));
             let (r0, r1) = if par {
                 rayon::join(job0, job1)
             } else {
@@ -1474,7 +1503,8 @@ impl<L: ContactLaw> World<L> {
             })
         } else {
             let (x, v, o) = (&mut self.pos, &mut self.vel, &mut self.omega);
-            mv.integrate(0, x, v, o, &mut self.acc)
+            let acc = &mut self.acc;
+            isa::run(wide, || mv.integrate(0, x, v, o, acc))
         };
         let m = match moved {
             Ok(m) => m,

@@ -260,9 +260,11 @@ pub(crate) fn pair_forces<L: ContactLaw>(
                     let u = vel[b] - vel[a] - wsum.cross(&n);
                     let ut = u - n * u.dot(&n);
                     let (n_old, wa, wb) = (p.n, &omega[a], &omega[b]);
-                    L::Tangential::transport(&mut p.tangential, |fs| {
-                        carry_shear(fs, &n_old, &n, wa, wb, dt, rot_mode)
-                    });
+                    L::Tangential::transport(
+                        &mut p.tangential,
+                        #[inline(always)]
+                        |fs| carry_shear(fs, &n_old, &n, wa, wb, dt, rot_mode),
+                    );
                     tlaw.separate(ct, &mut p.tangential, &ut, dt, &mut s.known);
                 } else {
                     p.tangential = Default::default();
@@ -305,9 +307,11 @@ pub(crate) fn pair_forces<L: ContactLaw>(
             // Carry the stored shear state into the new tangent plane.
             if p.touching {
                 let (n_old, wa, wb) = (p.n, &omega[a], &omega[b]);
-                L::Tangential::transport(&mut p.tangential, |fs| {
-                    carry_shear(fs, &n_old, &n, wa, wb, dt, rot_mode)
-                });
+                L::Tangential::transport(
+                    &mut p.tangential,
+                    #[inline(always)]
+                    |fs| carry_shear(fs, &n_old, &n, wa, wb, dt, rot_mode),
+                );
             } else {
                 p.tangential = Default::default();
             }
@@ -464,7 +468,9 @@ pub(crate) fn wall_forces<L: ContactLaw>(
 }
 
 /// One domain's force pass: its own pairs, then its particles' walls, adding into
-/// accumulators the last update cleared (the world keeps them zero between steps).
+/// accumulators the last update cleared (the world keeps them zero between steps). Inlined
+/// into each instruction-set copy of the step ([`super::isa`]).
+#[inline(always)]
 pub(crate) fn domain_forces<L: ContactLaw>(
     k: &Kin<'_, L>,
     pairs: (&mut [Pair<L>], &mut [Near]),

@@ -45,9 +45,14 @@
 //! are split into two force domains that run on two threads; every sum has a fixed order,
 //! so the result is bit-identical on any thread count (a 200-sphere bed is one domain:
 //! threads do not pay there).
+//!
+//! **Instruction set** ([`isa`]): the force pass and the update are compiled twice, for
+//! baseline x86-64 and for x86-64-v3 (AVX2, FMA), and run the second where the CPU has it;
+//! the arithmetic, and so every bit of the result, is the same.
 
 pub mod engine;
 pub mod forces;
+pub mod isa;
 pub mod lattice;
 pub mod ledger;
 pub mod motion;
