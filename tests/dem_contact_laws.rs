@@ -35,6 +35,15 @@ fn grain(e: f64, zeta: f64) -> Grain {
     }
 }
 
+/// The Prony–Hertz law of the shaken-bed tests: the Table 3.1 series (ν = 0.4) in the normal
+/// direction, `g`'s Mindlin shear with μ = 1; `wall` for the sphere–wall contact.
+fn prony_law(series: &PronySeries, g: &Grain, wall: bool) -> PronyHertzLaw {
+    PronyHertzLaw {
+        normal: PronyNormal::new(series, 0.4, wall).unwrap(),
+        tangential: g.mindlin(wall, 1.0),
+    }
+}
+
 fn one_sphere_on_floor<L: grainrig::contact::ContactLaw>(law_wall: L, dt: f64, g: f64) -> World<L> {
     World::build(Setup {
         positions: vec![V3::new(0.0, 0.0, R + 1e-5)],
@@ -157,21 +166,10 @@ fn small_bed() -> packing::Bed {
     packing::pack(&s).unwrap()
 }
 
-/// Shake a small bed under `pp`, `pw` at 50 Hz, 1.6 g for `secs` and return the ledger.
+/// Shake a small bed under `pp`, `pw` at 50 Hz, 1.6 g for `secs` on `threads` threads and
+/// return the world; `wide` chooses the engine's instruction-set copy (x86-64-v3 where the
+/// CPU has it, else the portable one; [`grainrig::dem::isa`]).
 fn shake<L: grainrig::contact::ContactLaw>(
-    bed: &packing::Bed,
-    pp: L,
-    pw: L,
-    dt: f64,
-    secs: f64,
-    threads: usize,
-) -> World<L> {
-    shake_with_code(bed, pp, pw, dt, secs, threads, true)
-}
-
-/// [`shake`] with the choice of the engine's instruction-set copy (`wide`: x86-64-v3 where
-/// the CPU has it, else the portable one; [`grainrig::dem::isa`]).
-fn shake_with_code<L: grainrig::contact::ContactLaw>(
     bed: &packing::Bed,
     pp: L,
     pw: L,
@@ -201,10 +199,7 @@ fn ledger_closes_under_hertz_mindlin_and_prony_hertz() {
     let bed = small_bed();
     let g = grain(4.0e6, 0.18);
     let series = table_3_1();
-    let prony = |wall: bool| PronyHertzLaw {
-        normal: PronyNormal::new(&series, 0.4, wall).unwrap(),
-        tangential: g.mindlin(wall, 1.0),
-    };
+    let prony = |wall: bool| prony_law(&series, &g, wall);
     for name in ["hertz_mindlin", "prony_hertz"] {
         let mut closure = vec![];
         for dt in [1e-5, 5e-6] {
@@ -217,10 +212,11 @@ fn ledger_closes_under_hertz_mindlin_and_prony_hertz() {
                         dt,
                         0.2,
                         1,
+                        true,
                     )
                     .ledger
                 }
-                _ => shake(&bed, prony(false), prony(true), dt, 0.2, 1).ledger,
+                _ => shake(&bed, prony(false), prony(true), dt, 0.2, 1, true).ledger,
             };
             println!(
                 "{name}, dt = {dt:e} s: closure {:.3e} (dissipated {:.4e} J, friction {:.4e} J)",
@@ -404,11 +400,8 @@ fn skipping_apart_pairs_changes_no_bit_under_a_remembering_law() {
     use grainrig::dem::Motion;
     let bed = small_bed();
     let (g, series, dt) = (grain(4.0e6, 0.18), table_3_1(), 1e-5);
-    let prony = |wall: bool| PronyHertzLaw {
-        normal: PronyNormal::new(&series, 0.4, wall).unwrap(),
-        tangential: g.mindlin(wall, 1.0),
-    };
-    let a = shake(&bed, prony(false), prony(true), dt, 0.05, 1);
+    let prony = |wall: bool| prony_law(&series, &g, wall);
+    let a = shake(&bed, prony(false), prony(true), dt, 0.05, 1, true);
     let walls = box_walls(bed.spec.inner_size_m, None);
     let esc = escape_planes(&walls, Some(0.1));
     let mut b = bed
@@ -437,17 +430,14 @@ fn skipping_apart_pairs_changes_no_bit_under_a_remembering_law() {
 fn wide_and_portable_code_give_the_same_bits_under_the_nonlinear_laws() {
     let bed = small_bed();
     let (g, series, dt) = (grain(4.0e6, 0.18), table_3_1(), 1e-5);
-    let prony = |wall: bool| PronyHertzLaw {
-        normal: PronyNormal::new(&series, 0.4, wall).unwrap(),
-        tangential: g.mindlin(wall, 1.0),
-    };
+    let prony = |wall: bool| prony_law(&series, &g, wall);
     let hm = |wall: bool| g.hertz_mindlin(wall, 1.0, TensionMode::Clamp);
     println!(
         "x86-64-v3 copy available: {}",
         grainrig::dem::isa::available()
     );
-    let run = |wide| shake_with_code(&bed, hm(false), hm(true), dt, 0.05, 1, wide);
+    let run = |wide| shake(&bed, hm(false), hm(true), dt, 0.05, 1, wide);
     same!(run(true), run(false));
-    let run = |wide| shake_with_code(&bed, prony(false), prony(true), dt, 0.05, 1, wide);
+    let run = |wide| shake(&bed, prony(false), prony(true), dt, 0.05, 1, wide);
     same!(run(true), run(false));
 }
