@@ -1407,14 +1407,18 @@ impl<L: ContactLaw> World<L> {
             let (t0, t1) = self.wall_touching.split_at_mut(s1 * nw);
             let kin = &kin;
             let mut job0 = move || {
-                isa::run(wide, || {
-                    forces::domain_forces(kin, (p0, n0), (w0, t0), a0, 0)
-                })
+                isa::run(
+                    wide,
+                    #[inline(always)]
+                    || forces::domain_forces(kin, (p0, n0), (w0, t0), a0, 0),
+                )
             };
             let mut job1 = move || {
-                isa::run(wide, || {
-                    forces::domain_forces(kin, (p1, n1), (w1, t1), a1, s1)
-                })
+                isa::run(
+                    wide,
+                    #[inline(always)]
+                    || forces::domain_forces(kin, (p1, n1), (w1, t1), a1, s1),
+                )
             };
             let (r0, r1) = if par {
                 rayon::join(job0, job1)
@@ -1425,18 +1429,22 @@ impl<L: ContactLaw> World<L> {
                 s.join(&r1?);
                 let mut sc = ForceSums::default();
                 let acc = &mut self.acc;
-                isa::run(wide, || {
-                    forces::pair_forces(kin, (cross, cross_n), acc, 0, &mut sc)
-                })?;
+                isa::run(
+                    wide,
+                    #[inline(always)]
+                    || forces::pair_forces(kin, (cross, cross_n), acc, 0, &mut sc),
+                )?;
                 s.join(&sc);
                 Ok(s)
             })
         } else {
             let walls = (&mut self.wall_contacts[..], &mut self.wall_touching[..]);
             let acc = &mut self.acc;
-            isa::run(wide, || {
-                forces::domain_forces(&kin, (pairs, near), walls, acc, 0)
-            })
+            isa::run(
+                wide,
+                #[inline(always)]
+                || forces::domain_forces(&kin, (pairs, near), walls, acc, 0),
+            )
         };
         if forces.is_err() {
             // A pass stopped part way leaves partial sums: the next starts from zero.
@@ -1490,8 +1498,20 @@ impl<L: ContactLaw> World<L> {
             let (o0, o1) = self.omega.split_at_mut(s1);
             let (a0, a1) = self.acc.split_at_mut(s1);
             let mv = &mv;
-            let mut job0 = move || isa::run(wide, || mv.integrate(0, x0, v0, o0, a0));
-            let mut job1 = move || isa::run(wide, || mv.integrate(s1, x1, v1, o1, a1));
+            let mut job0 = move || {
+                isa::run(
+                    wide,
+                    #[inline(always)]
+                    || mv.integrate(0, x0, v0, o0, a0),
+                )
+            };
+            let mut job1 = move || {
+                isa::run(
+                    wide,
+                    #[inline(always)]
+                    || mv.integrate(s1, x1, v1, o1, a1),
+                )
+            };
             let (r0, r1) = if par {
                 rayon::join(job0, job1)
             } else {
@@ -1504,7 +1524,11 @@ impl<L: ContactLaw> World<L> {
         } else {
             let (x, v, o) = (&mut self.pos, &mut self.vel, &mut self.omega);
             let acc = &mut self.acc;
-            isa::run(wide, || mv.integrate(0, x, v, o, acc))
+            isa::run(
+                wide,
+                #[inline(always)]
+                || mv.integrate(0, x, v, o, acc),
+            )
         };
         let m = match moved {
             Ok(m) => m,

@@ -51,8 +51,10 @@ pub fn available() -> bool {
 }
 
 /// Run `f`, compiled for x86-64-v3 when `wide` (which the caller may set only where
-/// [`available`] said so), for the portable baseline otherwise. `f` is inlined into the
-/// copy that calls it, so everything it inlines is compiled for that copy's set.
+/// [`available`] said so), for the portable baseline otherwise. Only what is inlined into
+/// the copy is compiled for its set, so callers mark `f` `#[inline(always)]` (and what it
+/// calls, where it matters): left to the compiler, the force pass of a two-domain bed stayed
+/// a call of a baseline closure, 37 % of a 2 000-sphere run (README, DEM speed).
 #[inline(always)]
 pub(crate) fn run<R>(wide: bool, f: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
