@@ -4,6 +4,8 @@
 //! drop-test rig's own integration of the same series, and the energy ledger on a shaken
 //! bed. Small beds and short runs only.
 
+mod common;
+
 use grainrig::contact::{Composite, Grain, PronyHertzLaw, PronyNormal, TensionMode};
 use grainrig::dem::engine::{Setup, Wall, World};
 use grainrig::dem::motion::{AtRest, Sinusoid};
@@ -373,22 +375,14 @@ fn prony_contact_remembers_its_dent_after_opening() {
     assert!(w.ledger.residual_j().abs() < 1e-4 * lost);
 }
 
-/// Two worlds end in the same state bit for bit: positions, velocities, spins, contact
-/// history, wall contacts and ledger (some particle pairs touching).
-macro_rules! same {
-    ($a:expr, $b:expr) => {{
-        let (a, b) = ($a, $b);
-        assert!(a.stats.pp_contacts > 0, "{:?}", a.stats);
-        assert_eq!(a.pos, b.pos);
-        assert_eq!(a.vel, b.vel);
-        assert_eq!(a.omega, b.omega);
-        assert_eq!(a.pairs(), b.pairs());
-        assert_eq!(a.wall_contacts, b.wall_contacts);
-        assert_eq!(
-            serde_json::to_string(&a.ledger).unwrap(),
-            serde_json::to_string(&b.ledger).unwrap()
-        );
-    }};
+/// Two worlds end in the same state bit for bit ([`common::dem::assert_same_world`]), with
+/// some particle pairs touching.
+fn same<L>(a: &World<L>, b: &World<L>)
+where
+    L: grainrig::contact::ContactLaw + PartialEq + std::fmt::Debug,
+{
+    assert!(a.stats.pp_contacts > 0, "{:?}", a.stats);
+    common::dem::assert_same_world(a, b);
 }
 
 /// Under a law whose open contacts remember (the Prony–Hertz dent recovering), skipping the
@@ -420,7 +414,7 @@ fn skipping_apart_pairs_changes_no_bit_under_a_remembering_law() {
         "{} of {listed}",
         a.pairs_to_visit()
     );
-    same!(&a, &b);
+    same(&a, &b);
 }
 
 /// The engine's x86-64-v3 copy and its portable copy ([`grainrig::dem::isa`]) give the same
@@ -437,7 +431,7 @@ fn wide_and_portable_code_give_the_same_bits_under_the_nonlinear_laws() {
         grainrig::dem::isa::available()
     );
     let run = |wide| shake(&bed, hm(false), hm(true), dt, 0.05, 1, wide);
-    same!(run(true), run(false));
+    same(&run(true), &run(false));
     let run = |wide| shake(&bed, prony(false), prony(true), dt, 0.05, 1, wide);
-    same!(run(true), run(false));
+    same(&run(true), &run(false));
 }

@@ -3,6 +3,9 @@
 //! energy ledger), and its ledger still closes; skipping the pairs that stay apart changes
 //! no bit either.
 
+mod common;
+
+use common::dem::{assert_same_world, bits};
 use grainrig::dem::engine::{World, WorldSpec, DOMAINS, PARALLEL_MIN_PARTICLES};
 use grainrig::dem::lattice::lattice_positions;
 use grainrig::dem::motion::{Motion, Sinusoid};
@@ -50,25 +53,6 @@ fn shake(mut w: World, threads: usize, steps: u64) -> World {
     w.reset_ledger();
     w.run_prescribed(&m, steps).unwrap();
     w
-}
-
-/// The same positions, velocities and spins bit for bit, the same contact table and wall
-/// contacts, and the same ledger.
-fn assert_same_world(a: &World, b: &World) {
-    assert_eq!(bits(&a.pos), bits(&b.pos));
-    assert_eq!(bits(&a.vel), bits(&b.vel));
-    assert_eq!(bits(&a.omega), bits(&b.omega));
-    assert_eq!(a.pairs(), b.pairs());
-    assert_eq!(a.wall_contacts, b.wall_contacts);
-    let la = serde_json::to_string(&a.ledger).unwrap();
-    let lb = serde_json::to_string(&b.ledger).unwrap();
-    assert_eq!(la, lb);
-}
-
-fn bits(v: &[Vector3<f64>]) -> Vec<[u64; 3]> {
-    v.iter()
-        .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
-        .collect()
 }
 
 /// 1 and 2 threads on a 2 400-sphere bed (split into [`DOMAINS`] force domains): identical

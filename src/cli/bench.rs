@@ -187,9 +187,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         for _ in 0..repeats {
             for (k, &(t, c)) in variants.iter().enumerate() {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
-                grainrig::dem::isa::set_portable_only(c == Code::Portable);
                 let c0 = cpu_seconds();
-                let r = pool.install(|| run_point(&s, &prep, &point, &PointOptions::default()))?;
+                let opts = PointOptions {
+                    portable_code: c == Code::Portable,
+                    ..PointOptions::default()
+                };
+                let r = pool.install(|| run_point(&s, &prep, &point, &opts))?;
                 let cpu = cpu_seconds() - c0;
                 bar.inc(1);
                 let row = &mut rows[first + k];
@@ -208,7 +211,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     bar.finish();
-    grainrig::dem::isa::set_portable_only(false);
     let peak = peak_rss_bytes();
     println!("| scene | particles | steps | threads | code | wall s median (min–max) | particle-steps/s | CPU s median | particle-steps per CPU-s | peak RSS MB | world bytes/particle | power W | closure | same bits as first |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");

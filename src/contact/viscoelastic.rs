@@ -122,8 +122,9 @@ fn recoverable(e0: f64, e_inf: f64, a_geom: f64, st: &PronyScalars) -> f64 {
 /// cube root: the DEM's open contacts, which only need ψ, leave δ as it was).
 ///
 /// Always inlined, so that the DEM's force pass compiles it into each of its instruction-set
-/// copies (`dem::isa`); left to the compiler it stayed a call of the baseline copy,
-/// 27 % of a Prony bed's run (README, contact laws in the DEM).
+/// copies (`dem::isa`); left to the compiler it stayed a call of the baseline copy, 27 % of
+/// a profile of the Hertz–Mindlin and Prony–Hertz benches run together (README, contact laws
+/// in the DEM).
 #[inline(always)]
 fn advance(
     f: &StepFactors<'_>,

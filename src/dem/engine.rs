@@ -886,7 +886,7 @@ impl<L: ContactLaw> World<L> {
             single: None,
             single_dirty: true,
             threads: default_threads(),
-            wide: isa::default_wide(),
+            wide: isa::available(),
             domains: domain_starts(n),
             pair_starts: Vec::new(),
             near: Vec::new(),

@@ -33,10 +33,11 @@ type V3 = Vector3<f64>;
 /// Beds of at least this many particles are split into [`DOMAINS`] domains whose forces
 /// may be computed on different threads; smaller beds are one domain (a 200-sphere step is
 /// of the order of 10 µs, comparable with handing work to a second thread twice a step).
-/// The crossover is not yet measured on an idle machine: on this 2-core machine shared
-/// with four other sessions (load 15–20), 2 000 spheres ran 5.44 s on 2 threads against
-/// 4.52 s on 1 (5 000 steps, `grainrig bench`), with identical bits — a second thread
-/// does not pay where no core is free.
+/// The crossover is at about this size: on the idle 2-core machine (`grainrig bench SCENE
+/// --threads 1,2`, the README's DEM speed table) 2 000 spheres ran 1.12× faster on two
+/// threads (1.926 against 1.725 s), 20 000 1.5–1.86× and 200 000 1.86×; on the machine
+/// shared with four other sessions (load 15–20) 2 000 spheres ran 5.44 s on 2 threads
+/// against 4.52 s on 1 — a second thread does not pay where no core is free.
 pub const PARALLEL_MIN_PARTICLES: usize = 2000;
 
 /// Number of domains of a large bed (two: one per core of the target machine). Fixed, so

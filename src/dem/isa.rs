@@ -2,34 +2,17 @@
 //!
 //! A release build targets baseline x86-64 (SSE2), so the binary runs on any x86-64 CPU. On
 //! a CPU that also has the x86-64-v3 set (AVX2, FMA, BMI1/2, LZCNT, POPCNT, SSE4.2 — every
-//! x86-64 CPU since about 2013) the same loops are compiled a second time for it, and the
-//! world picks that copy at run time ([`available`]). The arithmetic is the same: Rust never
-//! fuses a multiply and an add unless the code asks for `mul_add`, and every operation the
-//! loops use (add, multiply, divide, square root) is correctly rounded in either set, so both
-//! copies give the same bits (a test steps one bed with each). The wider set only gives the
-//! compiler three-operand instructions and wider registers: measured on the 200-sphere scene,
-//! one thread, alternating, see the README's DEM table.
+//! x86-64 CPU since about 2013) the same loops are compiled a second time for it, and a world
+//! takes that copy at run time where [`available`] (its choice:
+//! [`crate::dem::World::set_wide_code`]; a container point's: `PointOptions::portable_code`).
+//! The arithmetic is the same: Rust never fuses a multiply and an add unless the code asks
+//! for `mul_add`, and every operation the loops use (add, multiply, divide, square root) is
+//! correctly rounded in either set, so both copies give the same bits (tests step beds with
+//! each). The wider set only gives the compiler three-operand instructions and wider
+//! registers: measured per bed size in the README's DEM speed table.
 //!
 //! **Left out**: AVX-512 (not on this machine's CPU, so not measurable here), other
 //! architectures (they run the portable code).
-
-use std::sync::atomic::{AtomicBool, Ordering};
-
-/// Process-wide: new worlds take the portable copy even where the wider one is available.
-static PORTABLE_ONLY: AtomicBool = AtomicBool::new(false);
-
-/// Make worlds built from now on in this process take the portable copy (`true`) or the
-/// wider one where the CPU has it (`false`, the default); `grainrig bench --code` uses this
-/// to compare the two alternately. A world's own choice is [`crate::dem::World::set_wide_code`].
-pub fn set_portable_only(on: bool) {
-    PORTABLE_ONLY.store(on, Ordering::Relaxed);
-}
-
-/// The copy a new world takes: the x86-64-v3 one where [`available`] and not
-/// [`set_portable_only`].
-pub fn default_wide() -> bool {
-    available() && !PORTABLE_ONLY.load(Ordering::Relaxed)
-}
 
 /// Whether this CPU can run the x86-64-v3 copy (detected once; the standard library caches
 /// the answer).

@@ -10,8 +10,10 @@
 //! - [`signal`]: closed-form trace generators for the analyser tests.
 //! - [`scene`]: scene documents from text, runs through the scene layer, the typed result of
 //!   each kind, JSON comparison without wall-clock keys.
+//! - [`dem`]: two DEM worlds compared bit for bit.
 #![allow(dead_code)]
 
+pub mod dem;
 pub mod scene;
 pub mod signal;
 

@@ -35,6 +35,10 @@ pub struct PointOptions {
     pub time_step_s: Option<f64>,
     /// Where outputs go and how they are named (nothing is written without a directory).
     pub output: OutputPlan,
+    /// Shake with the DEM engine's portable instruction-set copy even where the x86-64-v3
+    /// one is available ([`crate::dem::isa`]; the same bits, to compare their speed:
+    /// `grainrig bench --code`).
+    pub portable_code: bool,
 }
 
 /// The settled bed and the box around it, ready for any operating point.
@@ -164,6 +168,7 @@ fn shake<L: ContactLaw>(
     kv: Option<super::contact_props::KvPoint>,
     contact_law: Option<super::contact_law::LawPoint>,
 ) -> Result<PointResult> {
+    world.set_wide_code(!o.portable_code);
     let dt = world.dt;
     // eq 6-17 on the settled bed's contacts at the start of shaking (what the step is
     // measured against in a work–precision study)
@@ -541,6 +546,7 @@ pub fn run(s: &ContainerScene, o: &PointOptions, halve_dt: bool) -> Result<Conta
                     &PointOptions {
                         time_step_s: Some(0.5 * r.time_step_s),
                         output: OutputPlan::default(),
+                        portable_code: po.portable_code,
                     },
                 )?;
                 r.halved_dt = Some(HalvedPoint {
