@@ -338,3 +338,100 @@ fn a_scene_with_too_many_spheres_is_refused_at_load() {
     assert!(e.file.ends_with("full.toml"), "{e}");
     assert!(e.to_string().contains("packing fraction of 10.43"), "{e}");
 }
+
+/// A renumbered bed (`Bed::renumbered`, used at the end of packing for beds of 2 000 spheres
+/// and more) is the same bed: reversing the numbering of a packed 24-sphere bed, which swaps
+/// the ends of every pair (their normals and stored shear forces change sign), and shaking
+/// both at 1.6 g, 50 Hz for 600 steps moves every sphere to the same place within 1e-12 m
+/// and books the same energies within 1e-9 of the wall work — only the order of the sums
+/// differs (reference: the unrenumbered run). Measured: the same bits for the first 100-odd
+/// steps, then rounding differences that grow by e every 60-odd steps (the bed is chaotic:
+/// 1e-15 m at 600 steps, 5e-7 m at 2 000), hence the 600. A wrong sign of one stored shear
+/// force would show at the first step.
+#[test]
+fn a_renumbered_bed_is_the_same_bed() {
+    use grainrig::dem::motion::Sinusoid;
+    let spec = small_spec(5);
+    let bed = packing::pack(&spec).unwrap();
+    let n = bed.positions.len();
+    assert!(bed.pairs.iter().any(|p| p.tangential.fs.norm() > 0.0));
+    let order: Vec<usize> = (0..n).rev().collect();
+    let re = bed.clone().renumbered(&order);
+    assert!(re.pairs.iter().all(|p| p.i < p.j));
+    assert_eq!(re.pairs.len(), bed.pairs.len());
+    let walls = box_walls(spec.inner_size_m, None);
+    let esc = escape_planes(&walls, Some(0.1));
+    let dt = Some(spec.time_step_s);
+    let mut a = bed.world(walls.clone(), esc.clone(), dt).unwrap();
+    let mut b = re.world(walls, esc, dt).unwrap();
+    let shake = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, Vector3::z());
+    let (mut da, mut db) = (Prescribed(&shake), Prescribed(&shake));
+    for _ in 0..600 {
+        a.step(&mut da).unwrap();
+        b.step(&mut db).unwrap();
+    }
+    let worst = (0..n)
+        .map(|k| (b.pos[k] - a.pos[order[k]]).norm())
+        .fold(0.0, f64::max);
+    let (la, lb) = (a.ledger, b.ledger);
+    println!(
+        "worst position difference {worst:.2e} m; wall work {:.6e} vs {:.6e} J, friction {:.6e} vs {:.6e} J",
+        la.wall_work_j, lb.wall_work_j, la.friction_j, lb.friction_j
+    );
+    assert!(la.wall_work_j.abs() > 1e-6, "the shaking did work");
+    assert!(a.stats.pp_contacts > 0);
+    assert!(worst < 1e-12, "{worst}");
+    let tol = 1e-9 * la.wall_work_j.abs();
+    for (x, y) in [
+        (la.wall_work_j, lb.wall_work_j),
+        (la.friction_j, lb.friction_j),
+        (la.viscous_normal_j, lb.viscous_normal_j),
+        (la.viscous_shear_j, lb.viscous_shear_j),
+        (la.spring_shear_j, lb.spring_shear_j),
+    ] {
+        assert!((x - y).abs() < tol, "{x} vs {y}");
+    }
+}
+
+/// Beds of 2 000 spheres and more are renumbered at the end of packing, and their checkpoint
+/// name says so: it is the FNV-1a hash (computed here independently) of the spec's JSON
+/// followed by `|numbering=morton`, so a bed cached in placement order under the plain
+/// hash is not taken for a renumbered one; smaller beds (the shipped ones) keep the plain
+/// hash. A tiled bed follows its tile: 100 tiles of 200 are not renumbered, of 2 000 are.
+#[test]
+fn the_numbering_is_part_of_a_large_beds_name() {
+    fn fnv(text: &str) -> String {
+        let mut h: u64 = 0xcbf29ce484222325;
+        for b in text.bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x100000001b3);
+        }
+        format!("{h:016x}")
+    }
+    fn spec(count: usize, size: [f64; 2], tiles: bool) -> PackingSpec {
+        let mut s = PackingSpec::thesis(count, 1);
+        s.inner_size_m = [size[0], size[1], 0.04];
+        s.tiles = tiles.then_some(packing::Tiling {
+            x: 10,
+            y: 10,
+            taps: 3,
+        });
+        s
+    }
+    let cases = [
+        (spec(200, [0.18, 0.12], false), false),
+        (spec(2000, [0.569, 0.379], false), true),
+        (spec(20_000, [1.8, 1.2], true), false),
+        (spec(200_000, [5.69, 3.79], true), true),
+    ];
+    for (s, renumbered) in cases {
+        let json = serde_json::to_string(&s).unwrap();
+        assert_eq!(s.morton_numbered(), renumbered, "{} spheres", s.count);
+        let want = if renumbered {
+            fnv(&format!("{json}|numbering=morton"))
+        } else {
+            fnv(&json)
+        };
+        assert_eq!(s.key_hash(), want, "{} spheres", s.count);
+    }
+}

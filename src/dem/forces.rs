@@ -17,7 +17,8 @@
 //!
 //! For the crossing pairs to be few, the particles of a large bed should be numbered
 //! along a space-filling curve ([`morton_order`]), so that an index range is a compact
-//! region of the bed.
+//! region of the bed: packing numbers its beds so ([`crate::dem::packing`], steps 6 and 7),
+//! and a world built from positions a caller gives keeps the caller's numbering.
 //!
 //! **Per contact.** The kinematics (eq 6-2..6-6), the transport of the stored shear state
 //! into the new tangent plane and the contact law's normal and tangential parts are the
@@ -33,11 +34,15 @@ type V3 = Vector3<f64>;
 /// Beds of at least this many particles are split into [`DOMAINS`] domains whose forces
 /// may be computed on different threads; smaller beds are one domain (a 200-sphere step is
 /// of the order of 10 µs, comparable with handing work to a second thread twice a step).
-/// The crossover is at about this size: on the idle 2-core machine (`grainrig bench SCENE
-/// --threads 1,2`, the README's DEM speed table) 2 000 spheres ran 1.12× faster on two
-/// threads (1.926 against 1.725 s), 20 000 1.5–1.86× and 200 000 1.86×; on the machine
-/// shared with four other sessions (load 15–20) 2 000 spheres ran 5.44 s on 2 threads
-/// against 4.52 s on 1 — a second thread does not pay where no core is free.
+/// The crossover is below this size: on the idle 2-core machine (`grainrig bench SCENE
+/// --threads T`, one process per thread count, the README's DEM speed section) 2 000
+/// spheres run 1.74–1.77× faster on two threads, 20 000 1.83–1.86× and 200 000 1.86×. That
+/// needs a bed numbered along a space-filling curve: the 2 000-sphere bed in its random
+/// placement order (before packing renumbered it, [`crate::dem::packing`] step 6) had 51 %
+/// of its pairs crossing between the domains and ran no faster on two threads (2.52–3.63 s
+/// against 2.76 s). On the machine shared with four other sessions (load 15–20) 2 000
+/// spheres ran 5.44 s on 2 threads against 4.52 s on 1 — a second thread does not pay
+/// where no core is free.
 pub const PARALLEL_MIN_PARTICLES: usize = 2000;
 
 /// Number of domains of a large bed (two: one per core of the target machine). Fixed, so

@@ -27,7 +27,15 @@
 //!    the lid (a sphere overlapping the lid or a neighbour by more than 5 % of its radius)
 //!    is refused.
 //! 6. **Final rest**: the relaxation criterion again (kinetic energy below the tolerance),
-//!    so the checkpoint is at rest under the shaking phase's own dynamics.
+//!    so the checkpoint is at rest under the shaking phase's own dynamics. A bed of at least
+//!    [`PARALLEL_MIN_PARTICLES`] spheres is then **renumbered** along a Morton curve of its
+//!    final centres (species by species: a species is an index range), its contact history
+//!    with it ([`Bed::renumbered`]): the placement order of step 1 is random in space, so
+//!    the two force domains of such a bed (halves of the index range) would be interleaved
+//!    and about half its pairs would cross between them, to be computed sequentially (51 %
+//!    of the 2 000-sphere bed's pairs; 2.6 % once renumbered). The numbering changes no
+//!    position or force, only the order of the sums; its checkpoint name says so
+//!    ([`PackingSpec::key_hash`]).
 //! 7. **Tiles** (large beds, `tiles = { x, y, taps }`): steps 1–6 cost a few hundred
 //!    thousand steps whatever the bed's size (2 000 spheres: about 2.5 minutes), too many for
 //!    200 000 spheres. A bed of N spheres in a box Lx × Ly × Lz is instead made of x·y copies
@@ -60,6 +68,7 @@
 //! sequential and seeded (ChaCha8), hence identical for a seed whatever the thread count.
 
 use super::engine::{Pair, Prescribed, Setup, Wall, World, WorldSpec};
+use super::forces::PARALLEL_MIN_PARTICLES;
 use super::motion::{AtRest, Motion};
 use super::params::{ContactOptions, PairParams};
 use crate::error::{Error, Result};
@@ -331,9 +340,26 @@ impl PackingSpec {
         Ok(())
     }
 
-    /// A stable 64-bit FNV-1a hash of the spec (its JSON form), for checkpoint names.
+    /// Whether the bed this spec makes is numbered along a Morton curve at the end of step 6
+    /// (module doc): packed directly with at least [`PARALLEL_MIN_PARTICLES`] spheres, or
+    /// tiled (step 7) from such a tile.
+    pub fn morton_numbered(&self) -> bool {
+        match self.tile_spec() {
+            Ok(Some(tile)) => tile.morton_numbered(),
+            Ok(None) => self.count >= PARALLEL_MIN_PARTICLES,
+            Err(_) => false,
+        }
+    }
+
+    /// A stable 64-bit FNV-1a hash of the spec (its JSON form), for checkpoint names; for a
+    /// bed renumbered at the end of packing ([`Self::morton_numbered`]) the JSON is followed
+    /// by `|numbering=morton`, so that a bed of the same spec cached before the renumbering
+    /// (in placement order) is not taken for it.
     pub fn key_hash(&self) -> String {
-        let s = serde_json::to_string(self).unwrap_or_default();
+        let mut s = serde_json::to_string(self).unwrap_or_default();
+        if self.morton_numbered() {
+            s.push_str("|numbering=morton");
+        }
         let mut h: u64 = 0xcbf29ce484222325;
         for b in s.bytes() {
             h ^= b as u64;
@@ -874,7 +900,16 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
         kinetic_limit_j: ke_limit,
         at_rest,
     };
-    let bed = Bed::of_world(&world, spec.clone(), steps, log, metrics, None);
+    let mut bed = Bed::of_world(&world, spec.clone(), steps, log, metrics, None);
+    if spec.morton_numbered() {
+        let species = spec.species();
+        let morton = super::forces::morton_order(&bed.positions, 2.0 * spec.max_radius_m());
+        let mut order: Vec<usize> = Vec::with_capacity(n);
+        for sp in 0..2u8 {
+            order.extend(morton.iter().copied().filter(|&i| species[i] == sp));
+        }
+        bed = bed.renumbered(&order);
+    }
     bed.check(spec).map_err(|m| {
         invalid(format!(
             "packing produced an unusable bed (not cached): {m}; its packing fraction is {:.3} \
@@ -1020,9 +1055,10 @@ pub fn join_tiles(spec: &PackingSpec, tile: &Bed) -> Result<Bed> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(spec.seed ^ 0x7469_6c65);
     let mirrored: Vec<[bool; 2]> = (0..nx * ny).map(|_| [rng.gen(), rng.gen()]).collect();
     // New index of (tile k, sphere i): species 0 of every tile, then species 1; within a
-    // tile and species, along a Morton curve of the tile's centres (a packed tile is
-    // numbered in random placement order; neighbours close in memory keep a large bed's
-    // force pass in cache).
+    // tile and species, along a Morton curve of the tile's centres (a tile of fewer than
+    // PARALLEL_MIN_PARTICLES spheres is numbered in random placement order, a larger one is
+    // already along the curve; neighbours close in memory keep a large bed's force pass in
+    // cache).
     let species: Vec<u8> = tspec.species();
     let n0 = species.iter().filter(|&&s| s == 0).count();
     let morton = super::forces::morton_order(&tile.positions, 2.0 * tspec.max_radius_m());
@@ -1340,6 +1376,42 @@ impl Bed {
             metrics,
             tiled_from,
         }
+    }
+
+    /// The same bed with its spheres renumbered: sphere `order[k]` becomes sphere k (`order`
+    /// a permutation of 0..N that keeps every species' index range, as the spec assigns
+    /// species by index). Each pair history moves with its spheres; where the new numbers
+    /// swap a pair's ends (i < j holds in the list) its normal and its stored shear force
+    /// (the force on the second sphere) change sign. Metrics and logs are unchanged: nothing
+    /// moves.
+    pub fn renumbered(mut self, order: &[usize]) -> Bed {
+        let n = self.positions.len();
+        debug_assert_eq!(order.len(), n);
+        let mut rank = vec![0usize; n];
+        for (k, &i) in order.iter().enumerate() {
+            rank[i] = k;
+        }
+        let take = |v: &[V3]| -> Vec<V3> { order.iter().map(|&i| v[i]).collect() };
+        self.positions = take(&self.positions);
+        self.velocities = take(&self.velocities);
+        self.omegas = take(&self.omegas);
+        let nw = self.wall_fs.len() / n.max(1);
+        self.wall_fs = order
+            .iter()
+            .flat_map(|&i| self.wall_fs[i * nw..(i + 1) * nw].iter().copied())
+            .collect();
+        for p in &mut self.pairs {
+            let (a, b) = (rank[p.i as usize] as u32, rank[p.j as usize] as u32);
+            if a < b {
+                (p.i, p.j) = (a, b);
+            } else {
+                (p.i, p.j) = (b, a);
+                p.n = -p.n;
+                p.tangential.fs = -p.tangential.fs;
+            }
+        }
+        self.pairs.sort_unstable_by_key(|p| (p.i, p.j));
+        self
     }
 
     /// Check the checkpoint against the spec a run asks for: the same spec, the counts of
