@@ -355,6 +355,50 @@ fn bad_scene_names_file_line_and_field() {
     assert!(e.contains("stable limit"), "{e}");
 }
 
+/// A shaking window too short for the rig's power-flow uncertainty (two whole drive cycles
+/// after the transient, `signal::power`) is refused before the bed is packed, naming the
+/// file, the line and the field and the shortest duration that works: 0.07 s with 0.04 s of
+/// transient leaves 1.5 cycles at 50 Hz, so at least 0.04 + 2/50 = 0.08 s. Exactly two cycles
+/// (0.08 s) is accepted and reports a finite uncertainty. A scene without a rig has no
+/// power-flow uncertainty and is not refused.
+#[test]
+fn a_window_too_short_for_the_uncertainty_is_refused_before_packing() {
+    let dir = common::scratch();
+    let short = scene("", "open", "[rig]").replace("duration_s = 0.2", "duration_s = 0.07");
+    let e = run_err(&doc_in(dir.path(), "short.toml", &short));
+    assert!(e.file.ends_with("short.toml"), "{e}");
+    assert_eq!(e.field.as_deref(), Some("shaking.duration_s"), "{e}");
+    let line = short
+        .lines()
+        .position(|l| l == "duration_s = 0.07")
+        .unwrap()
+        + 1;
+    assert_eq!(e.line, Some(line), "{e}");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("1.50 cycles") && msg.contains("at least 0.0800 s"),
+        "{msg}"
+    );
+    assert!(
+        !dir.path().join("cache").exists(),
+        "the bed was packed before the refusal"
+    );
+    let exact = scene("", "open", "[rig]").replace("duration_s = 0.2", "duration_s = 0.08");
+    let r = as_container(run(
+        &doc_in(dir.path(), "exact.toml", &exact),
+        &RunOptions::default(),
+    ));
+    assert!(r.points[0]
+        .rig_power_w_uncertainty
+        .is_some_and(f64::is_finite));
+    let no_rig = scene("", "open", "").replace("duration_s = 0.2", "duration_s = 0.07");
+    let r = grainrig::scene::run(
+        &doc_in(dir.path(), "no-rig.toml", &no_rig),
+        &RunOptions::default(),
+    );
+    assert!(r.is_ok(), "{:?}", r.err());
+}
+
 /// A point's result without its wall-clock fields, as JSON (finite floats serialise
 /// exactly, so equal JSON is bit-identical numbers).
 fn without_times(p: &PointResult) -> serde_json::Value {

@@ -520,14 +520,46 @@ fn headline(
     }
 }
 
+/// Refuse, before the bed is packed, a shaking window too short for the rig's power-flow
+/// uncertainty: it needs two whole cycles of the drive after `shaking.transient_s`
+/// ([`crate::signal::power`], segments of whole periods), else the run would end, after
+/// packing and shaking, without a finite uncertainty to report. (`grainrig bench` times
+/// shorter windows on purpose and does not call this.)
+fn check_window(s: &ContainerScene, pts: &[ShakePoint]) -> Result<()> {
+    if s.rig.is_none() {
+        return Ok(());
+    }
+    let window = s.shaking.duration_s - s.shaking.transient_s;
+    for p in pts {
+        let cycles = window * p.frequency_hz;
+        if cycles < 2.0 - 1e-9 {
+            return Err(crate::error::InputError::key(
+                "shaking.duration_s",
+                format!(
+                    "{} s leaves {window:.4} s after shaking.transient_s = {} s, {cycles:.2} \
+                     cycles of the {} Hz drive; the rig's power-flow uncertainty needs two \
+                     whole cycles: make shaking.duration_s at least {:.4} s",
+                    s.shaking.duration_s,
+                    s.shaking.transient_s,
+                    p.frequency_hz,
+                    s.shaking.transient_s + 2.0 / p.frequency_hz
+                ),
+            )
+            .into());
+        }
+    }
+    Ok(())
+}
+
 /// Run a container scene: settle (or load) the bed, run every operating point (in
 /// parallel when there are several; results do not depend on the thread count) and, with
 /// `halve_dt`, every point again at half the time step as the time-step error estimate.
 pub fn run(s: &ContainerScene, o: &PointOptions, halve_dt: bool) -> Result<ContainerResult> {
     use rayon::prelude::*;
     let sw = Stopwatch::start();
-    let prep = prepare(s)?;
     let pts = points(s);
+    check_window(s, &pts)?;
+    let prep = prepare(s)?;
     let many = pts.len() > 1;
     let results: Vec<Result<PointResult>> = pts
         .par_iter()
