@@ -36,7 +36,7 @@ type V3 = Vector3<f64>;
 /// of the order of 10 µs, comparable with handing work to a second thread twice a step).
 /// The crossover is below this size: on the idle 2-core machine (`grainrig bench SCENE
 /// --threads T`, one process per thread count, the README's DEM speed section) 2 000
-/// spheres run 1.74–1.77× faster on two threads, 20 000 1.83–1.86× and 200 000 1.86×. That
+/// spheres run 1.72–1.77× faster on two threads, 20 000 1.80–1.86× and 200 000 1.86×. That
 /// needs a bed numbered along a space-filling curve: the 2 000-sphere bed in its random
 /// placement order (before packing renumbered it, [`crate::dem::packing`] step 6) had 51 %
 /// of its pairs crossing between the domains and ran no faster on two threads (2.52–3.63 s

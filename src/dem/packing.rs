@@ -902,12 +902,7 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
     };
     let mut bed = Bed::of_world(&world, spec.clone(), steps, log, metrics, None);
     if spec.morton_numbered() {
-        let species = spec.species();
-        let morton = super::forces::morton_order(&bed.positions, 2.0 * spec.max_radius_m());
-        let mut order: Vec<usize> = Vec::with_capacity(n);
-        for sp in 0..2u8 {
-            order.extend(morton.iter().copied().filter(|&i| species[i] == sp));
-        }
+        let order = morton_by_species(spec, &bed.positions);
         bed = bed.renumbered(&order);
     }
     bed.check(spec).map_err(|m| {
@@ -918,6 +913,20 @@ pub fn pack(spec: &PackingSpec) -> Result<Bed> {
         ))
     })?;
     Ok(bed)
+}
+
+/// The order that numbers `positions` (the spheres of a bed of `spec`) species by species
+/// (a species is an index range: [`PackingSpec::species`]) and within a species along a
+/// Morton curve of cells a largest diameter wide ([`super::forces::morton_order`]):
+/// `order[k]` is the sphere that becomes number k.
+fn morton_by_species(spec: &PackingSpec, positions: &[V3]) -> Vec<usize> {
+    let species = spec.species();
+    let morton = super::forces::morton_order(positions, 2.0 * spec.max_radius_m());
+    let mut order: Vec<usize> = Vec::with_capacity(positions.len());
+    for sp in 0..2u8 {
+        order.extend(morton.iter().copied().filter(|&i| species[i] == sp));
+    }
+    order
 }
 
 /// The same bodies and contact history in a box with other walls (the lid added).
@@ -1059,13 +1068,8 @@ pub fn join_tiles(spec: &PackingSpec, tile: &Bed) -> Result<Bed> {
     // PARALLEL_MIN_PARTICLES spheres is numbered in random placement order, a larger one is
     // already along the curve; neighbours close in memory keep a large bed's force pass in
     // cache).
-    let species: Vec<u8> = tspec.species();
-    let n0 = species.iter().filter(|&&s| s == 0).count();
-    let morton = super::forces::morton_order(&tile.positions, 2.0 * tspec.max_radius_m());
-    let mut order: Vec<usize> = Vec::with_capacity(nt);
-    for sp in 0..2u8 {
-        order.extend(morton.iter().copied().filter(|&i| species[i] == sp));
-    }
+    let n0 = tspec.species().iter().filter(|&&s| s == 0).count();
+    let order = morton_by_species(&tspec, &tile.positions);
     let mut rank = vec![0usize; nt];
     for (r, &i) in order.iter().enumerate() {
         rank[i] = r;

@@ -54,6 +54,10 @@ use std::f64::consts::PI;
 /// Standard gravity, m/s², for Γ = Xω²/g (the one constant of [`crate::units`]).
 pub const G: f64 = crate::units::STANDARD_GRAVITY_M_S2;
 
+/// The fewest segments the uncertainty is taken over; each holds at least one whole cycle
+/// of its tone, so a record needs this many whole cycles for a finite uncertainty.
+pub const MIN_SEGMENTS: usize = 2;
+
 /// What the motion channel measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -199,7 +203,8 @@ pub struct PowerOptions {
     pub trim_whole_cycles: bool,
     /// Skip this much time at the start of the record (a start-up transient), s.
     pub skip_start_s: f64,
-    /// Number of segments for the uncertainty (default 8; at least 2 are needed).
+    /// Number of segments for the uncertainty (default 8; at least [`MIN_SEGMENTS`] are
+    /// needed).
     pub segments: usize,
     /// What the motion channel measures (default acceleration).
     pub motion: Motion,
@@ -474,9 +479,9 @@ pub fn analyse(
             opts.skip_start_s
         )));
     }
-    if opts.segments < 2 {
+    if opts.segments < MIN_SEGMENTS {
         return Err(Error::Invalid(format!(
-            "{} segment(s) for the uncertainty: at least 2 are needed",
+            "{} segment(s) for the uncertainty: at least {MIN_SEGMENTS} are needed",
             opts.segments
         )));
     }
@@ -573,11 +578,11 @@ pub fn analyse(
     } else {
         (fmin, (n_used as f64 * fmin / fs_hz).floor() as usize)
     };
-    let k = opts.segments.max(2).min(seg_periods);
+    let k = opts.segments.max(MIN_SEGMENTS).min(seg_periods);
     let mut seg_p: Vec<Vec<f64>> = vec![Vec::new(); tones.len()];
     let mut seg_phi: Vec<Vec<f64>> = vec![Vec::new(); tones.len()];
     let mut seg_total = Vec::new();
-    if k >= 2 {
+    if k >= MIN_SEGMENTS {
         let per = seg_periods / k;
         for s in 0..k {
             let a = ((s * per) as f64 * fs_hz / seg_f).round() as usize;

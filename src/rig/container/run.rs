@@ -18,6 +18,7 @@ use crate::error::{Error, Result};
 use crate::io::OutputPlan;
 use crate::report::Stopwatch;
 use crate::signal::energy::mean_rate_w;
+use crate::signal::power::MIN_SEGMENTS;
 use crate::signal::trace::Trace;
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -521,8 +522,8 @@ fn headline(
 }
 
 /// Refuse, before the bed is packed, a shaking window too short for the rig's power-flow
-/// uncertainty: it needs two whole cycles of the drive after `shaking.transient_s`
-/// ([`crate::signal::power`], segments of whole periods), else the run would end, after
+/// uncertainty: it needs [`MIN_SEGMENTS`] (two) whole cycles of the drive after
+/// `shaking.transient_s` (segments of whole periods), else the run would end, after
 /// packing and shaking, without a finite uncertainty to report. (`grainrig bench` times
 /// shorter windows on purpose and does not call this.)
 fn check_window(s: &ContainerScene, pts: &[ShakePoint]) -> Result<()> {
@@ -530,19 +531,20 @@ fn check_window(s: &ContainerScene, pts: &[ShakePoint]) -> Result<()> {
         return Ok(());
     }
     let window = s.shaking.duration_s - s.shaking.transient_s;
+    let need = MIN_SEGMENTS as f64;
     for p in pts {
         let cycles = window * p.frequency_hz;
-        if cycles < 2.0 - 1e-9 {
+        if cycles < need - 1e-9 {
             return Err(crate::error::InputError::key(
                 "shaking.duration_s",
                 format!(
                     "{} s leaves {window:.4} s after shaking.transient_s = {} s, {cycles:.2} \
-                     cycles of the {} Hz drive; the rig's power-flow uncertainty needs two \
-                     whole cycles: make shaking.duration_s at least {:.4} s",
+                     cycles of the {} Hz drive; the rig's power-flow uncertainty needs \
+                     {MIN_SEGMENTS} whole cycles: make shaking.duration_s at least {:.4} s",
                     s.shaking.duration_s,
                     s.shaking.transient_s,
                     p.frequency_hz,
-                    s.shaking.transient_s + 2.0 / p.frequency_hz
+                    s.shaking.transient_s + need / p.frequency_hz
                 ),
             )
             .into());
