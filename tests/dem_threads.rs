@@ -113,6 +113,36 @@ fn twenty_thousand_spheres_give_the_same_bits_on_two_threads() {
     assert!(a.ledger.relative_closure_error() < 5e-4);
 }
 
+/// The neighbour list's rebuild test reads the largest displacement since the last rebuild
+/// as each domain's update measured it, instead of scanning every position at the next step
+/// (which made the thread running one domain read the other's positions every step). The
+/// reference is a twin world made to scan: `translate` by zero moves nothing (x + 0 = x)
+/// but discards the measured value, so the twin decides from a full scan of its positions
+/// at every step. Same bits and the same number of rebuilds, on one domain (200 spheres)
+/// and on two (2 400 spheres, two threads against one).
+#[test]
+fn the_measured_displacement_rebuilds_as_a_scan_would() {
+    let m = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, Vector3::z());
+    for (n, lx, ly, steps, threads) in [(200, 0.18, 0.12, 3000, 1), (2400, 0.72, 0.48, 600, 2)] {
+        let mut a = lattice_world(n, lx, ly);
+        let mut b = a.clone();
+        a.threads = threads;
+        b.threads = 1;
+        for w in [&mut a, &mut b] {
+            w.set_box(m.displacement(0.0), m.displacement(-w.dt));
+            w.reset_ledger();
+        }
+        for _ in 0..steps {
+            a.run_prescribed(&m, 1).unwrap();
+            b.translate(Vector3::zeros());
+            b.run_prescribed(&m, 1).unwrap();
+        }
+        assert!(a.rebuilds > 2, "{n} spheres: {} rebuilds", a.rebuilds);
+        assert_eq!(a.rebuilds, b.rebuilds, "{n} spheres");
+        assert_same_world(&a, &b);
+    }
+}
+
 /// Below the crossover a bed is one domain: the plain sequential order.
 #[test]
 fn small_beds_stay_one_domain() {

@@ -480,7 +480,9 @@ pub struct World<L: ContactLaw = LinearLaw> {
     pub dt: f64,
     /// Number of steps taken.
     pub steps: u64,
-    /// Positions xₙ, m.
+    /// Positions xₙ, m. Read them freely; move particles only through the world's methods
+    /// ([`World::step`], [`World::translate`]): the neighbour list's rebuild test uses the
+    /// displacement the last update measured (checked against a scan in debug builds).
     pub pos: Vec<V3>,
     /// Velocities vₙ₋½, m/s.
     pub vel: Vec<V3>,
@@ -530,6 +532,12 @@ pub struct World<L: ContactLaw = LinearLaw> {
     near: Vec<forces::Near>,
     ref_pos: Vec<V3>,
     ref_radius: Vec<f64>,
+    /// max |x − x_ref|² as the last update left the positions, measured by the update
+    /// itself (`None`: the positions changed otherwise since, so [`World::needs_rebuild`]
+    /// scans them).
+    moved2: Option<f64>,
+    /// max (r − r_ref) as the radii stand (`None`: to be scanned).
+    grown: Option<f64>,
     /// Verlet skin, m.
     pub skin: f64,
     rotation: bool,
@@ -656,6 +664,7 @@ struct MoveCtx<'a> {
     mass: &'a [f64],
     inv_mass: &'a [f64],
     inv_inertia: &'a [f64],
+    ref_pos: &'a [V3],
     g: V3,
     dt: f64,
     alpha: f64,
@@ -674,6 +683,8 @@ struct MoveSums {
     w_local: f64,
     ub_sum: f64,
     ub_max: f64,
+    /// max |xₙ₊₁ − x_ref|² (the neighbour list's test, [`World::needs_rebuild`]).
+    moved2: f64,
     /// The first particle found outside an escape plane.
     escaped: Option<usize>,
 }
@@ -689,6 +700,7 @@ impl MoveSums {
         self.w_local += o.w_local;
         self.ub_sum += o.ub_sum;
         self.ub_max = self.ub_max.max(o.ub_max);
+        self.moved2 = self.moved2.max(o.moved2);
         self.escaped = self.escaped.or(o.escaped);
     }
 }
@@ -708,6 +720,27 @@ impl MoveCtx<'_> {
         omega: &mut [V3],
         acc: &mut [Acc],
     ) -> std::result::Result<MoveSums, usize> {
+        match (self.alpha > 0.0, self.rotation) {
+            (true, true) => self.integrate_as::<true, true>(off, pos, vel, omega, acc),
+            (true, false) => self.integrate_as::<true, false>(off, pos, vel, omega, acc),
+            (false, true) => self.integrate_as::<false, true>(off, pos, vel, omega, acc),
+            (false, false) => self.integrate_as::<false, false>(off, pos, vel, omega, acc),
+        }
+    }
+
+    /// [`Self::integrate`] with its two run-time switches made constants — `LOCAL`: local
+    /// damping on (α > 0, packing); `ROT`: spins integrated — so that the shaking loop
+    /// carries none of the local-damping terms (they are zero there: the same bits). Measured
+    /// 1.03–1.04× on the 200-sphere scene, one thread (README, DEM speed).
+    #[inline(always)]
+    fn integrate_as<const LOCAL: bool, const ROT: bool>(
+        &self,
+        off: usize,
+        pos: &mut [V3],
+        vel: &mut [V3],
+        omega: &mut [V3],
+        acc: &mut [Acc],
+    ) -> std::result::Result<MoveSums, usize> {
         let (g, dt, alpha) = (self.g, self.dt, self.alpha);
         let mut s = MoveSums {
             ke_t: 0.0,
@@ -718,16 +751,20 @@ impl MoveCtx<'_> {
             w_local: 0.0,
             ub_sum: 0.0,
             ub_max: 0.0,
+            moved2: 0.0,
             escaped: None,
         };
         let range = off..off + pos.len();
         let bodies = self.mass[range.clone()]
             .iter()
             .zip(&self.inv_mass[range.clone()])
-            .zip(&self.inv_inertia[range])
+            .zip(&self.inv_inertia[range.clone()])
+            .zip(&self.ref_pos[range])
             .zip(acc.iter_mut());
         let state = pos.iter_mut().zip(vel.iter_mut()).zip(omega.iter_mut());
-        for (li, (((x, v), w), (((m, inv_m), inv_i), a_slot))) in state.zip(bodies).enumerate() {
+        for (li, (((x, v), w), ((((m, inv_m), inv_i), x_ref), a_slot))) in
+            state.zip(bodies).enumerate()
+        {
             let i = off + li;
             let a = *a_slot;
             let f = a.force;
@@ -747,31 +784,36 @@ impl MoveCtx<'_> {
             s.pe -= m * g.dot(&(*x - v_old * (0.5 * dt)));
             let mut ftot = unbalanced;
             let mut fl = V3::zeros();
-            if alpha > 0.0 {
+            if LOCAL {
                 // PFC local damping: −α|F_k| sign(v_k) per component (packing only).
                 fl = V3::from_fn(|k, _| -alpha * ftot[k].abs() * v_old[k].signum());
                 ftot += fl;
             }
             let v_new = v_old + ftot * (inv_m * dt);
             let vbar = 0.5 * (v_old + v_new);
-            s.w_local -= fl.dot(&vbar) * dt;
+            if LOCAL {
+                s.w_local -= fl.dot(&vbar) * dt;
+            }
             s.w_dn += a.f_dn.dot(&vbar);
             s.w_ds += a.f_ds.dot(&vbar);
             let x_new = *x + v_new * dt;
+            s.moved2 = s.moved2.max((x_new - x_ref).norm_squared());
             *v = v_new;
             *x = x_new;
-            if self.rotation {
+            if ROT {
                 let w_old = *w;
                 s.ke_r += 0.5 / inv_i * w_old.norm_squared();
                 let mut tq = a.torque;
                 let mut tl = V3::zeros();
-                if alpha > 0.0 {
+                if LOCAL {
                     tl = V3::from_fn(|k, _| -alpha * tq[k].abs() * w_old[k].signum());
                     tq += tl;
                 }
                 let w_new = w_old + tq * (inv_i * dt);
                 let wbar = 0.5 * (w_old + w_new);
-                s.w_local -= tl.dot(&wbar) * dt;
+                if LOCAL {
+                    s.w_local -= tl.dot(&wbar) * dt;
+                }
                 s.w_ds += a.t_ds.dot(&wbar);
                 *w = w_new;
             }
@@ -872,6 +914,8 @@ impl<L: ContactLaw> World<L> {
             pairs: if n >= 2 { Some(Vec::new()) } else { None },
             ref_pos: spec.positions.clone(),
             ref_radius: spec.radii.clone(),
+            moved2: None,
+            grown: None,
             skin: 0.1 * max_r,
             rotation,
             local_damping: 0.0,
@@ -1073,6 +1117,7 @@ impl<L: ContactLaw> World<L> {
         for p in self.pos.iter_mut().chain(self.ref_pos.iter_mut()) {
             *p += dx;
         }
+        self.moved2 = None;
         self.box_x += dx;
         self.box_x_prev += dx;
     }
@@ -1082,6 +1127,7 @@ impl<L: ContactLaw> World<L> {
     /// enters the neighbour list).
     pub fn set_radius(&mut self, i: usize, r: f64) {
         self.radius[i] = r;
+        self.grown = None;
         let m = self.mass[i];
         self.inv_inertia[i] = 1.0 / (0.4 * m * r * r);
         self.wall_coeffs[i] = self
@@ -1240,6 +1286,8 @@ impl<L: ContactLaw> World<L> {
         self.index_pairs();
         self.ref_pos.clone_from(&self.pos);
         self.ref_radius.clone_from(&self.radius);
+        self.moved2 = None;
+        self.grown = None;
     }
 
     /// Give the particles species (`species[i]` for particle i; [`crate::contact::mixed`]):
@@ -1335,16 +1383,34 @@ impl<L: ContactLaw> World<L> {
         self.index_pairs();
     }
 
-    fn needs_rebuild(&self) -> bool {
+    /// Whether a particle may have moved (or grown) half the skin since the last rebuild.
+    /// The largest displacement is the one each domain's update measured as it moved its
+    /// particles ([`MoveSums::moved2`], joined by max: the same value as a scan), so no
+    /// thread reads the other domain's positions here: the scan this replaced made both
+    /// cores share every position line at every step, and two threads on the 2 000-sphere
+    /// bed ran 0.65 s where one ran 0.50 (README, DEM speed). A scan remains where the
+    /// positions changed otherwise (a new world, `translate`, a rebuild).
+    fn needs_rebuild(&mut self) -> bool {
         if self.pairs.is_none() {
             return false;
         }
-        let mut max_d2: f64 = 0.0;
-        let mut max_grow: f64 = 0.0;
-        for i in 0..self.pos.len() {
-            max_d2 = max_d2.max((self.pos[i] - self.ref_pos[i]).norm_squared());
-            max_grow = max_grow.max(self.radius[i] - self.ref_radius[i]);
-        }
+        let scan_moved = |w: &Self| {
+            let d = w.pos.iter().zip(&w.ref_pos);
+            d.fold(0.0, |m: f64, (x, r)| m.max((x - r).norm_squared()))
+        };
+        debug_assert!(
+            self.moved2
+                .is_none_or(|m| m.to_bits() == scan_moved(self).to_bits()),
+            "positions changed outside the world's methods"
+        );
+        let max_d2 = match self.moved2 {
+            Some(m) => m,
+            None => scan_moved(self),
+        };
+        let max_grow = *self.grown.get_or_insert_with(|| {
+            let d = self.radius.iter().zip(&self.ref_radius);
+            d.fold(0.0, |m: f64, (r, r0)| m.max(r - r0))
+        });
         2.0 * (max_d2.sqrt() + max_grow) > self.skin
     }
 
@@ -1480,10 +1546,12 @@ impl<L: ContactLaw> World<L> {
         let vw_bar = (box_next - self.box_x_prev) / (2.0 * dt);
 
         // ---- leapfrog update (eq 6-14, 6-15, 6-16) and ledger ----
+        self.moved2 = None;
         let mv = MoveCtx {
             mass: &self.mass,
             inv_mass: &self.inv_mass,
             inv_inertia: &self.inv_inertia,
+            ref_pos: &self.ref_pos,
             g: self.gravity,
             dt,
             alpha: self.local_damping,
@@ -1531,7 +1599,10 @@ impl<L: ContactLaw> World<L> {
             )
         };
         let m = match moved {
-            Ok(m) => m,
+            Ok(m) => {
+                self.moved2 = Some(m.moved2);
+                m
+            }
             Err(i) => {
                 let f = self.acc[i].force;
                 // The update stopped short of clearing every accumulator.

@@ -35,8 +35,9 @@ type V3 = Vector3<f64>;
 /// may be computed on different threads; smaller beds are one domain (a 200-sphere step is
 /// of the order of 10 µs, comparable with handing work to a second thread twice a step).
 /// The crossover is below this size: on the idle 2-core machine (`grainrig bench SCENE
-/// --threads T`, one process per thread count, the README's DEM speed section) 2 000
-/// spheres run 1.72–1.77× faster on two threads, 20 000 1.80–1.86× and 200 000 1.86×. That
+/// --threads 1,2`, the README's DEM speed section) 2 000 spheres run 1.37–1.84× faster on
+/// two threads (the range is from process to process, not understood), 20 000 1.87–1.94× and
+/// 200 000 1.85–1.93×. That
 /// needs a bed numbered along a space-filling curve: the 2 000-sphere bed in its random
 /// placement order (before packing renumbered it, [`crate::dem::packing`] step 6) had 51 %
 /// of its pairs crossing between the domains and ran no faster on two threads (2.52–3.63 s
