@@ -673,6 +673,10 @@ struct MoveCtx<'a> {
     box_next: V3,
 }
 
+/// The state one domain's update moves: positions, velocities, spins and the force
+/// accumulators it reads and clears.
+type Moving<'a> = (&'a mut [V3], &'a mut [V3], &'a mut [V3], &'a mut [Acc]);
+
 /// Sums of one domain's update, in particle order.
 struct MoveSums {
     ke_t: f64,
@@ -712,19 +716,12 @@ impl MoveCtx<'_> {
     /// names a particle whose force is not finite (its accumulator and the rest left as
     /// they are).
     #[inline(always)]
-    fn integrate(
-        &self,
-        off: usize,
-        pos: &mut [V3],
-        vel: &mut [V3],
-        omega: &mut [V3],
-        acc: &mut [Acc],
-    ) -> std::result::Result<MoveSums, usize> {
+    fn integrate(&self, off: usize, d: Moving<'_>) -> std::result::Result<MoveSums, usize> {
         match (self.alpha > 0.0, self.rotation) {
-            (true, true) => self.integrate_as::<true, true>(off, pos, vel, omega, acc),
-            (true, false) => self.integrate_as::<true, false>(off, pos, vel, omega, acc),
-            (false, true) => self.integrate_as::<false, true>(off, pos, vel, omega, acc),
-            (false, false) => self.integrate_as::<false, false>(off, pos, vel, omega, acc),
+            (true, true) => self.integrate_as::<true, true>(off, d),
+            (true, false) => self.integrate_as::<true, false>(off, d),
+            (false, true) => self.integrate_as::<false, true>(off, d),
+            (false, false) => self.integrate_as::<false, false>(off, d),
         }
     }
 
@@ -736,10 +733,7 @@ impl MoveCtx<'_> {
     fn integrate_as<const LOCAL: bool, const ROT: bool>(
         &self,
         off: usize,
-        pos: &mut [V3],
-        vel: &mut [V3],
-        omega: &mut [V3],
-        acc: &mut [Acc],
+        (pos, vel, omega, acc): Moving<'_>,
     ) -> std::result::Result<MoveSums, usize> {
         let (g, dt, alpha) = (self.g, self.dt, self.alpha);
         let mut s = MoveSums {
@@ -1570,14 +1564,14 @@ impl<L: ContactLaw> World<L> {
                 isa::run(
                     wide,
                     #[inline(always)]
-                    || mv.integrate(0, x0, v0, o0, a0),
+                    || mv.integrate(0, (x0, v0, o0, a0)),
                 )
             };
             let mut job1 = move || {
                 isa::run(
                     wide,
                     #[inline(always)]
-                    || mv.integrate(s1, x1, v1, o1, a1),
+                    || mv.integrate(s1, (x1, v1, o1, a1)),
                 )
             };
             let (r0, r1) = if par {
@@ -1595,7 +1589,7 @@ impl<L: ContactLaw> World<L> {
             isa::run(
                 wide,
                 #[inline(always)]
-                || mv.integrate(0, x, v, o, acc),
+                || mv.integrate(0, (x, v, o, acc)),
             )
         };
         let m = match moved {
