@@ -221,25 +221,41 @@ fn skipping_pairs_long_apart_changes_no_bit() {
     assert_same_world(&a, &b);
 }
 
-/// The force pass and the update compiled for x86-64-v3 (AVX2, FMA: the default where the
-/// CPU has them) and for baseline x86-64 give the same bits ([`grainrig::dem::isa`]): a
-/// 2 400-sphere bed, two force domains on two threads, 600 steps. On a CPU without the wider
-/// set both runs take the portable copy (the test then says so and still compares them).
+/// The force pass and the update compiled for x86-64-v4 (AVX-512) and for x86-64-v3 (AVX2,
+/// FMA) — the widest the CPU runs is the default — give the bits of the copy compiled for
+/// baseline x86-64 ([`grainrig::dem::isa`]): a 2 400-sphere bed, two force domains on two
+/// threads, 600 steps. A copy this CPU cannot run is not tried (the test says which ran).
 #[test]
 fn wide_and_portable_code_give_the_same_bits() {
+    use grainrig::dem::isa::{widest, Code};
     let w0 = lattice_world(2400, 0.72, 0.48);
+    assert_eq!(w0.code(), widest(), "a world takes the widest copy");
     let mut portable = w0.clone();
     assert!(!portable.set_wide_code(false));
-    let mut wide = w0;
-    let on = wide.set_wide_code(true);
-    assert_eq!(on, grainrig::dem::isa::available());
-    println!("x86-64-v3 copy in use: {on}");
-    let a = shake(wide, 2, 600);
+    assert_eq!(portable.code(), Code::Portable);
     let b = shake(portable, 2, 600);
     assert!(
-        a.stats.sliding_contacts > 0 && a.rebuilds > 1,
+        b.stats.sliding_contacts > 0 && b.rebuilds > 1,
         "{:?}",
-        a.stats
+        b.stats
     );
-    assert_same_world(&a, &b);
+    let mut ran = vec![];
+    for code in [Code::V3, Code::V4] {
+        let mut w = w0.clone();
+        if w.set_code(code) != code {
+            continue;
+        }
+        ran.push(code.name());
+        let a = shake(w, 2, 600);
+        assert_same_world(&a, &b);
+    }
+    println!(
+        "compared with the portable copy: {ran:?} (widest here: {:?})",
+        widest()
+    );
+    assert_eq!(
+        ran.len(),
+        widest() as usize,
+        "every copy up to the widest ran"
+    );
 }

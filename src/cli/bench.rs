@@ -1,4 +1,4 @@
-//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--code wide,portable] [--repeats 5] [--duration S] [--set KEY=VALUE …]`
+//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--code wide,v3,portable] [--repeats 5] [--duration S] [--set KEY=VALUE …]`
 //!
 //! The DEM speed table: each container scene's first operating point, shaken from its
 //! settled bed through the rig exactly as `grainrig run` shakes it, `--repeats` times on
@@ -24,8 +24,9 @@ pub struct Args {
     /// Thread counts to compare, comma-separated (capped at the machine's cores).
     #[arg(long, value_delimiter = ',', default_value = "1,2")]
     pub threads: Vec<usize>,
-    /// Which copy of the engine's hot loops to time, comma-separated: `wide` (x86-64-v3,
-    /// AVX2/FMA: the default where the CPU has it) and/or `portable` (baseline x86-64).
+    /// Which copy of the engine's hot loops to time, comma-separated: `wide` (the widest the
+    /// CPU runs: x86-64-v4 with AVX-512, or v3 with AVX2/FMA; the default), `v3` (x86-64-v3
+    /// even where v4 runs) and/or `portable` (baseline x86-64).
     #[arg(long, value_delimiter = ',', default_value = "wide")]
     pub code: Vec<Code>,
     /// Repeats per scene and thread count (the median is reported; at least 1).
@@ -42,10 +43,24 @@ pub struct Args {
 /// The engine's instruction-set copy a bench row runs ([`grainrig::dem::isa`]).
 #[derive(Debug, Clone, Copy, PartialEq, clap::ValueEnum)]
 pub enum Code {
-    /// x86-64-v3 where the CPU has it (else the portable copy, and the row says so).
+    /// The widest copy the CPU runs (the portable one if none, and the row says so).
     Wide,
+    /// x86-64-v3 where the CPU runs it.
+    V3,
     /// Baseline x86-64.
     Portable,
+}
+
+impl Code {
+    /// The engine's copy this runs on this CPU.
+    fn resolve(self) -> grainrig::dem::isa::Code {
+        use grainrig::dem::isa::{widest, Code as C};
+        match self {
+            Code::Wide => widest(),
+            Code::V3 => C::V3.min(widest()),
+            Code::Portable => C::Portable,
+        }
+    }
 }
 
 /// One table row.
@@ -74,14 +89,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     threads.dedup();
     let mut codes = a.code.clone();
     codes.dedup();
-    let wide_name = if grainrig::dem::isa::available() {
-        "x86-64-v3"
-    } else {
-        "portable (no x86-64-v3 on this CPU)"
-    };
-    let code_name = |c: Code| match c {
-        Code::Wide => wide_name,
-        Code::Portable => "portable",
+    let code_name = |c: Code| match (c, c.resolve()) {
+        (Code::Portable, _) => "portable",
+        (_, grainrig::dem::isa::Code::Portable) => "portable (no wider copy on this CPU)",
+        (_, code) => code.name(),
     };
     // Every (thread count, code) pair, alternated within each repeat.
     let variants: Vec<(usize, Code)> = threads
@@ -189,7 +200,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
                 let c0 = cpu_seconds();
                 let opts = PointOptions {
-                    portable_code: c == Code::Portable,
+                    code: Some(c.resolve()),
                     ..PointOptions::default()
                 };
                 let r = pool.install(|| run_point(&s, &prep, &point, &opts))?;
@@ -248,7 +259,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     println!(
         "(wall s: the shaking phase only, median of {repeats}; thread counts (and codes) alternate within each repeat; \
-         code: the instruction set of the engine's hot loops (same bits in either); \
+         code: the instruction set of the engine's hot loops (same bits in every copy); \
          CPU s: this process's user + system time over the whole point (shaking, the rig's calibration run and \
          the analysis; all threads), which stays meaningful on a loaded machine for one thread; \
          peak RSS: this whole process (VmHWM); world bytes/particle: the DEM world's own heap)"

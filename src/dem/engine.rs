@@ -571,8 +571,8 @@ pub struct World<L: ContactLaw = LinearLaw> {
     /// First pair of each class in `pairs`: the domains' own pairs, then the crossing ones,
     /// then the end.
     pair_starts: Vec<usize>,
-    /// Run the hot loops' x86-64-v3 copy ([`super::isa`]; same bits as the portable one).
-    wide: bool,
+    /// The copy of the hot loops the world runs ([`super::isa`]; the same bits in each).
+    code: isa::Code,
 }
 
 /// The default thread count of a world: the current rayon pool's size (the global pool
@@ -924,7 +924,7 @@ impl<L: ContactLaw> World<L> {
             single: None,
             single_dirty: true,
             threads: default_threads(),
-            wide: isa::available(),
+            code: isa::widest(),
             domains: domain_starts(n),
             pair_starts: Vec::new(),
             near: Vec::new(),
@@ -1143,13 +1143,28 @@ impl<L: ContactLaw> World<L> {
         self.near.iter().filter(|p| p.visit).count()
     }
 
-    /// Choose the copy of the force pass and the update the steps run: `true` (the default
-    /// where the CPU has it) the one compiled for x86-64-v3, `false` the portable baseline
-    /// ([`super::isa`]). Both give the same bits; this exists to compare them. Returns
-    /// whether the wide copy is now in use (never where the CPU lacks it).
+    /// Choose the copy of the force pass and the update the steps run: `true` (the default)
+    /// the widest this CPU runs ([`isa::widest`]: x86-64-v4 or v3), `false` the portable
+    /// baseline ([`super::isa`]). Every copy gives the same bits; this exists to compare them.
+    /// Returns whether a wide copy is now in use (never where the CPU has none).
     pub fn set_wide_code(&mut self, on: bool) -> bool {
-        self.wide = on && isa::available();
-        self.wide
+        self.set_code(if on {
+            isa::widest()
+        } else {
+            isa::Code::Portable
+        }) != isa::Code::Portable
+    }
+
+    /// Run the copy `code`, or the widest this CPU runs if that is narrower; returns the
+    /// copy now in use.
+    pub fn set_code(&mut self, code: isa::Code) -> isa::Code {
+        self.code = code.min(isa::widest());
+        self.code
+    }
+
+    /// The copy of the hot loops the steps run.
+    pub fn code(&self) -> isa::Code {
+        self.code
     }
 
     /// Index `pairs` afresh for the force pass, every pair to be visited at the next step
@@ -1429,7 +1444,7 @@ impl<L: ContactLaw> World<L> {
         let nw = self.walls.len();
         let split = self.domains.len() == 3;
         let par = split && self.threads > 1;
-        let wide = self.wide;
+        let wide = self.code;
 
         // ---- forces at tₙ: each domain's pairs and walls, then the crossing pairs ----
         let kin = Kin {

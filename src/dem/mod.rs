@@ -46,9 +46,9 @@
 //! so the result is bit-identical on any thread count (a 200-sphere bed is one domain:
 //! threads do not pay there).
 //!
-//! **Instruction set** ([`isa`]): the force pass and the update are compiled twice, for
-//! baseline x86-64 and for x86-64-v3 (AVX2, FMA), and run the second where the CPU has it;
-//! the arithmetic, and so every bit of the result, is the same.
+//! **Instruction set** ([`isa`]): the force pass and the update are compiled three times,
+//! for baseline x86-64, x86-64-v3 (AVX2, FMA) and x86-64-v4 (AVX-512), and run the widest
+//! copy the CPU has; the arithmetic, and so every bit of the result, is the same.
 
 pub mod engine;
 pub mod forces;

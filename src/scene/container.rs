@@ -128,7 +128,7 @@ pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
     let po = PointOptions {
         time_step_s: None,
         output: opts.checked_plan(&doc.stem(), scene_dir.as_deref())?,
-        portable_code: false,
+        code: None,
     };
     let res = container::run(&s, &po, opts.halve_dt).map_err(|e| doc.locate(name_step(e)))?;
     let report = container::report::report(&res);

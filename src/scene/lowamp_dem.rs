@@ -249,7 +249,7 @@ pub fn run(
     let opts = PointOptions {
         time_step_s: None,
         output,
-        portable_code: false,
+        code: None,
     };
     let mut results = container::sweep(&plan.scene, &list, &opts)?;
     let (bg, bgu) = if plan.background {

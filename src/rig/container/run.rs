@@ -36,10 +36,10 @@ pub struct PointOptions {
     pub time_step_s: Option<f64>,
     /// Where outputs go and how they are named (nothing is written without a directory).
     pub output: OutputPlan,
-    /// Shake with the DEM engine's portable instruction-set copy even where the x86-64-v3
-    /// one is available ([`crate::dem::isa`]; the same bits, to compare their speed:
-    /// `grainrig bench --code`).
-    pub portable_code: bool,
+    /// Shake with this copy of the DEM engine's hot loops instead of the widest the CPU runs
+    /// ([`crate::dem::isa`]; the same bits, to compare their speed: `grainrig bench --code`).
+    /// `None`: the widest.
+    pub code: Option<crate::dem::isa::Code>,
 }
 
 /// The settled bed and the box around it, ready for any operating point.
@@ -169,7 +169,7 @@ fn shake<L: ContactLaw>(
     kv: Option<super::contact_props::KvPoint>,
     contact_law: Option<super::contact_law::LawPoint>,
 ) -> Result<PointResult> {
-    world.set_wide_code(!o.portable_code);
+    world.set_code(o.code.unwrap_or_else(crate::dem::isa::widest));
     let dt = world.dt;
     // eq 6-17 on the settled bed's contacts at the start of shaking (what the step is
     // measured against in a work–precision study)
@@ -580,7 +580,7 @@ pub fn run(s: &ContainerScene, o: &PointOptions, halve_dt: bool) -> Result<Conta
                     &PointOptions {
                         time_step_s: Some(0.5 * r.time_step_s),
                         output: OutputPlan::default(),
-                        portable_code: po.portable_code,
+                        code: po.code,
                     },
                 )?;
                 r.halved_dt = Some(HalvedPoint {
