@@ -1,7 +1,7 @@
 //! The one small numeric CSV table reader for fixtures, reference tables and model inputs
 //! (mode sets, material tables, the thesis's tables): a header row naming the columns,
 //! numbers below, `#` comment lines and blank lines skipped; errors name file, line and
-//! column. (Bench traces have their own streaming reader, [`crate::signal::csvread`].)
+//! column. (Bench traces have their own streaming reader, `signal::csvread`.)
 
 use crate::error::{InputError, Result};
 use std::path::Path;

@@ -379,22 +379,22 @@ pub const DEM_MAX_ARMS: usize = 32;
 
 /// The Prony-series viscoelastic Hertz contact as the normal part of a DEM contact law
 /// ([`crate::contact::law::NormalLaw`]): the same update as [`PronyHertz`] (one
-/// implementation, [`advance`]), with the series in fixed-size arrays and the per-step
-/// factors cached for the world's step ([`NormalLaw::prepare`]).
+/// implementation, `advance`), with the series in fixed-size arrays and the per-step
+/// factors cached for the world's step ([`crate::contact::law::NormalLaw::prepare`]).
 ///
 /// In the engine: the whole hereditary force is reported as `elastic_n` (it is what the
 /// Coulomb limit takes) and no dashpot force is returned; the law books its own
 /// dissipation (work − ΔU per step, module docs) as normal viscous work. The ledger's
-/// stored energy is the staggered form of [`StaggeredSpring`] less that dissipation, so its
+/// stored energy is the staggered form of [`crate::contact::hertz_mindlin::StaggeredSpring`] less that dissipation, so its
 /// change is exactly the work the leapfrog does on the contact; it differs from U by a
 /// half-step boundary term. A contact that opens keeps its memory: the dent it leaves
 /// recovers at zero force, step by step while the pair stays in the neighbour list
-/// ([`NormalLaw::recover`], the drop test's free recovery), and a sphere that comes back
+/// ([`crate::contact::law::NormalLaw::recover`], the drop test's free recovery), and a sphere that comes back
 /// before the dent has recovered feels no force until it is pressed deeper than the dent,
 /// then the stiffer, still-relaxing material. The memory is dropped once the dent is
 /// shallower than [`DENT_FORGET_M`], or when the pair leaves the neighbour list (its
 /// spheres more than the Verlet skin apart). A bed built on a checkpoint packed under another law
-/// starts with every contact fully relaxed at its overlap ([`NormalLaw::settled`]).
+/// starts with every contact fully relaxed at its overlap ([`crate::contact::law::NormalLaw::settled`]).
 ///
 /// Its stiffness for the time-step limit is the step's own incremental one,
 /// 1.5 A (E_∞ + Σ gain_i) √δ (the glassy E_0 before a step is fixed): arms much faster
@@ -617,7 +617,7 @@ impl crate::contact::law::NormalLaw for PronyNormal {
     }
 
     /// The last step at δ ≤ 0 (its work booked): the sphere leaves the dent, which goes on
-    /// recovering at zero force ([`Self::recover`]) while the pair stays listed.
+    /// recovering at zero force (`recover`, below) while the pair stays listed.
     fn separate(
         &self,
         c: &PronyCoeffs,

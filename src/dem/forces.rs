@@ -163,10 +163,10 @@ pub(crate) struct Kin<'a, L: ContactLaw> {
 }
 
 /// How many pairs ahead the pair loop of a large bed asks for the second particle's data
-/// ([`Kin::prefetch`]).
+/// (`Kin::prefetch`).
 pub const PREFETCH_PAIRS: usize = 8;
 
-/// Beds of at least this many particles prefetch ([`Kin::prefetch`]): their world (about
+/// Beds of at least this many particles prefetch (`Kin::prefetch`): their world (about
 /// 900 bytes per particle, 45 MB here) outgrows the machine's 32 MB last-level cache.
 /// Measured alternating on one thread (a loaded machine, same bits): at 200 000 spheres the
 /// pass with the pair index and the prefetch 1.06× the one before (median of 3); at 2 000

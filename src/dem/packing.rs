@@ -558,7 +558,7 @@ fn for_each_close_pair(pos: &[V3], radii: &[f64], mut f: impl FnMut(usize, usize
     }
 }
 
-/// The five walls of an open box with interior [0,Lx]×[0,Ly]×[0,∞), plus a lid at `lid_z`.
+/// The five walls of an open box with interior \[0,Lx\]×\[0,Ly\]×\[0,∞), plus a lid at `lid_z`.
 pub fn box_walls(inner: [f64; 3], lid_z: Option<f64>) -> Vec<Wall> {
     let mut w = vec![
         Wall {
@@ -1542,7 +1542,7 @@ impl Bed {
         Ok(())
     }
 
-    /// A world holding this bed under contact laws `pp`, `pw` (any [`ContactLaw`]), in a box
+    /// A world holding this bed under contact laws `pp`, `pw` (any [`crate::contact::ContactLaw`]), in a box
     /// with `walls`: positions, velocities and spins restored, every touching contact given
     /// its law's settled state ([`World::settle_contacts`]; the linear law's shear history
     /// is not carried into another law).

@@ -2,7 +2,7 @@
 //! rather than a fitted series (the chapter-4 equivalent solid, contact properties at a drive
 //! frequency): constant properties (the thesis's "without frequency dependence" curve of
 //! Figure 4.8), a table interpolated in log-frequency (e.g. a master curve read at one
-//! temperature), any closure, and a [`MaterialModel`](crate::material::model::MaterialModel)
+//! temperature), any closure, and a [`crate::material::model::MaterialModel`]
 //! along one isotherm. Each implements the one [`Viscoelastic`] trait; the `*_at_hz` methods
 //! return the stored or interpolated values directly (no round trip through E'').
 

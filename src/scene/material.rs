@@ -1,5 +1,5 @@
 //! The material spec every scene kind shares (`[material]`, or whichever section a kind
-//! names): one reader that builds any [`Viscoelastic`] model for whichever kind asks.
+//! names): one reader that builds any [`crate::material::models::Viscoelastic`] model for whichever kind asks.
 //!
 //! `model =`
 //! - `"constant"`: `storage_modulus_pa`, `loss_factor` (Figure 4.8's "without frequency

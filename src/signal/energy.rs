@@ -291,7 +291,7 @@ pub fn analyse(
 }
 
 /// Mean rate of a cumulative energy over the samples `i0..=i1` (sample rate `fs_hz`): the
-/// average power over exactly that window, (E[i1] − E[i0]) / ((i1 − i0)/f_s), W. Over whole
+/// average power over exactly that window, (E\[i1\] − E\[i0\]) / ((i1 − i0)/f_s), W. Over whole
 /// cycles of a periodic drive this is the mean power the power-flow analyser measures on the
 /// same samples (the slope of [`analyse`] is the least-squares rate after the transient).
 /// Indices beyond the record are clamped; an empty window gives the rate over one sample.

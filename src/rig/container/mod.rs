@@ -30,7 +30,7 @@
 
 //!
 //! Files: [`spec`] (the scene's sections, their defaults and checks), `drive` (the box's
-//! motion and the virtual instruments), [`run`] (bed, operating points, analysers),
+//! motion and the virtual instruments), [`run`](mod@run) (bed, operating points, analysers),
 //! [`result`] (the typed result) and [`report`] (its table).
 
 pub mod bed_stats;

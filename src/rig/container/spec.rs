@@ -493,7 +493,7 @@ impl ContainerScene {
     /// instruments) with `count` spheres shaken along `direction` ("vertical",
     /// "horizontal"), at `frequency_hz` with displacement amplitude `amplitude_m`. The settled
     /// bed is read from and cached in `bed_dir` (absolute, or relative to the working directory). For
-    /// library users such as frequency sweeps: change fields, then call [`run`] or [`sweep`].
+    /// library users such as frequency sweeps: change fields, then call [`crate::rig::container::run()`] or [`crate::rig::container::sweep`].
     pub fn table_7_1(
         count: usize,
         direction: &str,

@@ -18,7 +18,7 @@
 
 //!
 //! Files: this module (the model, [`Drop::simulate`], and the camera, [`Drop::film`]),
-//! [`spec`] (the scene's sections), [`run`] (the virtual experiment: simulation, time-step
+//! [`spec`] (the scene's sections), [`run`](mod@run) (the virtual experiment: simulation, time-step
 //! halving, camera, time-step study, outputs), [`result`] and [`report`].
 
 pub mod report;

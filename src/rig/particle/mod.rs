@@ -75,7 +75,7 @@
 //! `v_r` 1 % of the peak plate velocity.
 //!
 //! Files: [`spec`] (the scene and its checks), [`model`] (the rig's mechanics, the
-//! integration and the sensors: [`simulate`]), [`run`] (measurement through the loop
+//! integration and the sensors: [`simulate`]), [`run`](mod@run) (measurement through the loop
 //! analyser and the error-estimate reruns), [`result`], [`report`] and `figures`
 //! (Figures 5.22 and 5.23).
 
