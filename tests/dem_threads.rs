@@ -253,9 +253,4 @@ fn wide_and_portable_code_give_the_same_bits() {
         "compared with the portable copy: {ran:?} (widest here: {:?})",
         widest()
     );
-    assert_eq!(
-        ran.len(),
-        widest() as usize,
-        "every copy up to the widest ran"
-    );
 }

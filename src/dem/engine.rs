@@ -1412,10 +1412,7 @@ impl<L: ContactLaw> World<L> {
                 .is_none_or(|m| m.to_bits() == scan_moved(self).to_bits()),
             "positions changed outside the world's methods"
         );
-        let max_d2 = match self.moved2 {
-            Some(m) => m,
-            None => scan_moved(self),
-        };
+        let max_d2 = self.moved2.unwrap_or_else(|| scan_moved(self));
         let max_grow = *self.grown.get_or_insert_with(|| {
             let d = self.radius.iter().zip(&self.ref_radius);
             d.fold(0.0, |m: f64, (r, r0)| m.max(r - r0))
@@ -1444,7 +1441,7 @@ impl<L: ContactLaw> World<L> {
         let nw = self.walls.len();
         let split = self.domains.len() == 3;
         let par = split && self.threads > 1;
-        let wide = self.code;
+        let code = self.code;
 
         // ---- forces at tₙ: each domain's pairs and walls, then the crossing pairs ----
         let kin = Kin {
@@ -1483,14 +1480,14 @@ impl<L: ContactLaw> World<L> {
             let kin = &kin;
             let mut job0 = move || {
                 isa::run(
-                    wide,
+                    code,
                     #[inline(always)]
                     || forces::domain_forces(kin, (p0, n0), (w0, t0), a0, 0),
                 )
             };
             let mut job1 = move || {
                 isa::run(
-                    wide,
+                    code,
                     #[inline(always)]
                     || forces::domain_forces(kin, (p1, n1), (w1, t1), a1, s1),
                 )
@@ -1505,7 +1502,7 @@ impl<L: ContactLaw> World<L> {
                 let mut sc = ForceSums::default();
                 let acc = &mut self.acc;
                 isa::run(
-                    wide,
+                    code,
                     #[inline(always)]
                     || forces::pair_forces(kin, (cross, cross_n), acc, 0, &mut sc),
                 )?;
@@ -1516,7 +1513,7 @@ impl<L: ContactLaw> World<L> {
             let walls = (&mut self.wall_contacts[..], &mut self.wall_touching[..]);
             let acc = &mut self.acc;
             isa::run(
-                wide,
+                code,
                 #[inline(always)]
                 || forces::domain_forces(&kin, (pairs, near), walls, acc, 0),
             )
@@ -1577,14 +1574,14 @@ impl<L: ContactLaw> World<L> {
             let mv = &mv;
             let mut job0 = move || {
                 isa::run(
-                    wide,
+                    code,
                     #[inline(always)]
                     || mv.integrate(0, (x0, v0, o0, a0)),
                 )
             };
             let mut job1 = move || {
                 isa::run(
-                    wide,
+                    code,
                     #[inline(always)]
                     || mv.integrate(s1, (x1, v1, o1, a1)),
                 )
@@ -1602,7 +1599,7 @@ impl<L: ContactLaw> World<L> {
             let (x, v, o) = (&mut self.pos, &mut self.vel, &mut self.omega);
             let acc = &mut self.acc;
             isa::run(
-                wide,
+                code,
                 #[inline(always)]
                 || mv.integrate(0, (x, v, o, acc)),
             )
