@@ -21,6 +21,11 @@ const M: f64 = 0.00211;
 /// random velocities and spins so that contacts form, slide and open within a few hundred
 /// steps.
 fn lattice_world(n: usize, lx: f64, ly: f64) -> World {
+    lattice_world_with(n, lx, ly, ContactOptions::default())
+}
+
+/// [`lattice_world`] under contact options `options`.
+fn lattice_world_with(n: usize, lx: f64, ly: f64, options: ContactOptions) -> World {
     let inner = [lx, ly, 0.04];
     let pos = lattice_positions(n, R, inner, 0.02, 7).unwrap();
     let walls = box_walls(inner, None);
@@ -33,7 +38,7 @@ fn lattice_world(n: usize, lx: f64, ly: f64) -> World {
         escape,
         pp: PairParams::table_7_1_particle_particle(),
         pw: PairParams::table_7_1_particle_wall(),
-        options: ContactOptions::default(),
+        options,
         gravity: Vector3::new(0.0, 0.0, -9.81),
         time_step_s: Some(1e-5),
     })
@@ -253,4 +258,73 @@ fn wide_and_portable_code_give_the_same_bits() {
         "compared with the portable copy: {ran:?} (widest here: {:?})",
         widest()
     );
+}
+
+/// The pair loop's touching contacts computed sixteen at a time by the linear law's lane
+/// formula (the default) against one at a time (`set_lanes(false)`, the loop every other
+/// law runs): the same bits everywhere — positions, velocities, spins, contact table, wall
+/// contacts and ledger — under each shear rotation policy and tension policy, on one
+/// domain (200 spheres) and on two domains and two threads (2 400 spheres). The reference
+/// is the one-contact path, whose arithmetic is nalgebra's; the lanes could differ in any
+/// operation's order or rounding, or in a branch taken as a select.
+#[test]
+fn contacts_in_lanes_give_the_same_bits_as_one_at_a_time() {
+    use grainrig::dem::params::{NormalTension, ShearRotation};
+    let cases = [
+        (
+            200,
+            0.12,
+            0.12,
+            ShearRotation::Rotate,
+            NormalTension::Clamp,
+            1,
+            3000,
+        ),
+        (
+            200,
+            0.12,
+            0.12,
+            ShearRotation::ProjectRescale,
+            NormalTension::Allow,
+            1,
+            2000,
+        ),
+        (
+            200,
+            0.12,
+            0.12,
+            ShearRotation::Project,
+            NormalTension::Clamp,
+            1,
+            2000,
+        ),
+        (
+            2400,
+            0.72,
+            0.48,
+            ShearRotation::Rotate,
+            NormalTension::Clamp,
+            2,
+            600,
+        ),
+    ];
+    for (n, lx, ly, shear_rotation, normal_tension, threads, steps) in cases {
+        let options = ContactOptions {
+            normal_tension,
+            shear_rotation,
+        };
+        let w0 = lattice_world_with(n, lx, ly, options);
+        // Lanes run in the wide copies only (the portable copy computes one at a time).
+        println!("{n} spheres, {shear_rotation:?}: code {}", w0.code().name());
+        let mut one = w0.clone();
+        one.set_lanes(false);
+        let b = shake(one, threads, steps);
+        let a = shake(w0, threads, steps);
+        assert!(
+            a.stats.pp_contacts > 0 && a.stats.sliding_contacts > 0 && a.rebuilds > 1,
+            "{n} spheres, {shear_rotation:?}: {:?}",
+            a.stats
+        );
+        assert_same_world(&a, &b);
+    }
 }

@@ -1,4 +1,4 @@
-//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--code wide,v3,portable] [--repeats 5] [--duration S] [--set KEY=VALUE …]`
+//! `grainrig bench [SCENE.toml …] [--threads 1,2] [--code wide,v3,portable] [--lanes on,off] [--repeats 5] [--duration S] [--set KEY=VALUE …]`
 //!
 //! The DEM speed table: each container scene's first operating point, shaken from its
 //! settled bed through the rig exactly as `grainrig run` shakes it, `--repeats` times on
@@ -8,8 +8,10 @@
 //! per second, the process's peak resident memory and the world's own heap per particle,
 //! and the physical result (dissipated power, ledger closure) with whether it has the same
 //! bits as on the first thread count, so speed is never bought with a different answer.
-//! `--code` compares the engine's two instruction-set copies ([`grainrig::dem::isa`]) the
-//! same way, alternating with the thread counts.
+//! `--code` compares the engine's instruction-set copies ([`grainrig::dem::isa`]) the
+//! same way, alternating with the thread counts, and `--lanes on,off` the pair loop's
+//! touching contacts computed [`grainrig::contact::lanes::LANES`] at a time against one at a time
+//! ([`grainrig::dem::engine::World::set_lanes`]).
 
 use grainrig::dem::packing;
 use grainrig::rig::container::{self, run::run_point, Lid, PointOptions};
@@ -29,6 +31,11 @@ pub struct Args {
     /// even where v4 runs) and/or `portable` (baseline x86-64).
     #[arg(long, value_delimiter = ',', default_value = "wide")]
     pub code: Vec<Code>,
+    /// Whether the pair loop computes touching contacts sixteen at a time (`on`, the default,
+    /// where the contact law has a lane formula) or one at a time (`off`); comma-separated
+    /// to compare both (the same bits).
+    #[arg(long, value_delimiter = ',', default_value = "on")]
+    pub lanes: Vec<OnOff>,
     /// Repeats per scene and thread count (the median is reported; at least 1).
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
@@ -38,6 +45,15 @@ pub struct Args {
     /// Override a scene key before running (as `grainrig run --set`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+}
+
+/// A switch a bench row runs with.
+#[derive(Debug, Clone, Copy, PartialEq, clap::ValueEnum)]
+pub enum OnOff {
+    /// On.
+    On,
+    /// Off.
+    Off,
 }
 
 /// The engine's instruction-set copy a bench row runs ([`grainrig::dem::isa`]).
@@ -69,7 +85,7 @@ struct Row {
     particles: usize,
     steps: u64,
     threads: usize,
-    code: &'static str,
+    code: String,
     wall_s: Vec<f64>,
     cpu_s: Vec<f64>,
     power_w: f64,
@@ -94,10 +110,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         (_, grainrig::dem::isa::Code::Portable) => "portable (no wider copy on this CPU)",
         (_, code) => code.name(),
     };
-    // Every (thread count, code) pair, alternated within each repeat.
-    let variants: Vec<(usize, Code)> = threads
+    let mut lanes = a.lanes.clone();
+    lanes.dedup();
+    // Every (thread count, code, lanes) combination, alternated within each repeat.
+    let variants: Vec<(usize, Code, OnOff)> = threads
         .iter()
         .flat_map(|&t| codes.iter().map(move |&c| (t, c)))
+        .flat_map(|(t, c)| lanes.iter().map(move |&l| (t, c, l)))
         .collect();
     if a.threads.iter().any(|&t| t > cores) {
         eprintln!("note: thread counts above this machine's {cores} cores were capped to {cores}");
@@ -180,13 +199,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         };
         heap.push((doc.stem(), bytes, n));
         let first = rows.len();
-        for &(t, c) in &variants {
+        for &(t, c, l) in &variants {
             rows.push(Row {
                 scene: doc.stem(),
                 particles: prep.bed.positions.len(),
                 steps: 0,
                 threads: t,
-                code: code_name(c),
+                code: match l {
+                    OnOff::On => code_name(c).to_string(),
+                    OnOff::Off => format!("{}, one contact at a time", code_name(c)),
+                },
                 wall_s: Vec::new(),
                 cpu_s: Vec::new(),
                 power_w: f64::NAN,
@@ -196,11 +218,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         let mut reference = None;
         for _ in 0..repeats {
-            for (k, &(t, c)) in variants.iter().enumerate() {
+            for (k, &(t, c, l)) in variants.iter().enumerate() {
                 let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
                 let c0 = cpu_seconds();
                 let opts = PointOptions {
                     code: Some(c.resolve()),
+                    one_at_a_time: l == OnOff::Off,
                     ..PointOptions::default()
                 };
                 let r = pool.install(|| run_point(&s, &prep, &point, &opts))?;
@@ -259,7 +282,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     println!(
         "(wall s: the shaking phase only, median of {repeats}; thread counts (and codes) alternate within each repeat; \
-         code: the instruction set of the engine's hot loops (same bits in every copy); \
+         code: the instruction set of the engine's hot loops (same bits in every copy), and whether the pair loop \
+         computed its touching contacts one at a time instead of sixteen at a time (same bits); \
          CPU s: this process's user + system time over the whole point (shaking, the rig's calibration run and \
          the analysis; all threads), which stays meaningful on a loaded machine for one thread; \
          peak RSS: this whole process (VmHWM); world bytes/particle: the DEM world's own heap)"

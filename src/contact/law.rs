@@ -49,6 +49,7 @@
 //!
 //! Left out (not needed by any law yet): rolling and twisting resistance parts, adhesion.
 
+use super::lanes::{Lanes, Vec3, LANES};
 use nalgebra::Vector3;
 use serde::{de::DeserializeOwned, Serialize};
 use std::fmt::Debug;
@@ -135,25 +136,40 @@ impl Bodies {
     }
 }
 
-/// What a normal law returns for one step of a touching contact.
+/// What a normal law returns for one step of a touching contact (`T` = [`Lanes`]: for
+/// [`LANES`] contacts, [`NormalLaw::step_lanes`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct NormalStep {
+pub struct NormalStep<T = f64> {
     /// Total normal force on b along n, N (repulsive positive).
-    pub force_n: f64,
+    pub force_n: T,
     /// Its elastic part, N: the force the Coulomb limit (eq 6-29) is taken from.
-    pub elastic_n: f64,
+    pub elastic_n: T,
     /// Its dashpot part, N (`force_n − elastic_n`); its work is the normal viscous
     /// dissipation, booked at the integrator's velocity (module docs).
-    pub damping_n: f64,
+    pub damping_n: T,
     /// Elastic energy the ledger books as stored in the normal part after the step, J.
-    pub stored_j: f64,
+    pub stored_j: T,
     /// Contact radius a, m, for a tangential part whose stiffness follows it (Mindlin,
     /// eq 5-16); 0 for laws without a contact area (the linear spring).
-    pub contact_radius_m: f64,
+    pub contact_radius_m: T,
+}
+
+impl NormalStep<Lanes> {
+    /// Lane `l`'s step.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> NormalStep {
+        NormalStep {
+            force_n: self.force_n.0[l],
+            elastic_n: self.elastic_n.0[l],
+            damping_n: self.damping_n.0[l],
+            stored_j: self.stored_j.0[l],
+            contact_radius_m: self.contact_radius_m.0[l],
+        }
+    }
 }
 
 /// What a tangential law returns for one step of a touching contact.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TangentialStep {
     /// Total tangential force on b (spring + dashpot), N.
     pub force: V3,
@@ -164,6 +180,20 @@ pub struct TangentialStep {
     pub sliding: bool,
     /// Elastic energy the ledger books as stored in the tangential part after the step, J.
     pub stored_j: f64,
+}
+
+/// What a tangential law returns for [`LANES`] touching contacts
+/// ([`TangentialLaw::step_lanes`]): [`TangentialStep`] lane by lane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TangentialLanes {
+    /// Total tangential force on b (spring + dashpot), N.
+    pub force: Vec3<Lanes>,
+    /// Its dashpot part, N.
+    pub damping: Vec3<Lanes>,
+    /// Whether each contact is at the Coulomb limit this step.
+    pub sliding: [bool; LANES],
+    /// Elastic energy booked as stored after the step, J.
+    pub stored_j: Lanes,
 }
 
 /// The normal part of a contact law.
@@ -187,6 +217,44 @@ pub trait NormalLaw: Copy + Debug + Send + Sync {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) -> NormalStep;
+
+    /// Whether [`Self::step_lanes`] is written over [`Lanes`] (the law's one formula run
+    /// for [`LANES`] contacts side by side); the DEM pair loop then computes its touching
+    /// contacts that way. Default: no, and the pair loop computes them one at a time.
+    const LANES: bool = false;
+
+    /// [`Self::step`] for [`LANES`] touching contacts at once, each lane exactly as
+    /// [`Self::step`] would step that contact (the same bits), work known now into its own
+    /// lane of `dissipated`. Default: one lane at a time through [`Self::step`].
+    #[inline(always)]
+    fn step_lanes(
+        &self,
+        c: &[Self::Coeffs; LANES],
+        s: &mut [Self::State; LANES],
+        overlap_m: Lanes,
+        overlap_rate_m_s: Lanes,
+        dt_s: f64,
+        dissipated: &mut [Dissipation; LANES],
+    ) -> NormalStep<Lanes> {
+        let mut out = [NormalStep::default(); LANES];
+        for (l, o) in out.iter_mut().enumerate() {
+            *o = self.step(
+                &c[l],
+                &mut s[l],
+                overlap_m.0[l],
+                overlap_rate_m_s.0[l],
+                dt_s,
+                &mut dissipated[l],
+            );
+        }
+        NormalStep {
+            force_n: Lanes::from_fn(|l| out[l].force_n),
+            elastic_n: Lanes::from_fn(|l| out[l].elastic_n),
+            damping_n: Lanes::from_fn(|l| out[l].damping_n),
+            stored_j: Lanes::from_fn(|l| out[l].stored_j),
+            contact_radius_m: Lanes::from_fn(|l| out[l].contact_radius_m),
+        }
+    }
 
     /// The contact opened this step at overlap δ ≤ 0: returns the energy the ledger books as
     /// stored in the normal part at this step (work a hereditary law knows it dissipated in
@@ -284,6 +352,56 @@ pub trait TangentialLaw: Copy + Debug + Send + Sync {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) -> TangentialStep;
+
+    /// Whether [`Self::step_lanes`] is written over [`Lanes`] ([`NormalLaw::LANES`]).
+    const LANES: bool = false;
+
+    /// For [`LANES`] touching contacts at once: each state carried into the new tangent
+    /// plane with `carry` (as [`Self::transport`] does) or, where `fresh` (the contact did
+    /// not touch at the last step), reset to its `Default`; then [`Self::step`] — each lane
+    /// exactly as the one-contact path would step it (the same bits). Default: one lane at
+    /// a time through [`Self::transport`] and [`Self::step`].
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn step_lanes(
+        &self,
+        c: &[Self::Coeffs; LANES],
+        s: &mut [Self::State; LANES],
+        fresh: [bool; LANES],
+        carry: impl Fn(Vec3<Lanes>) -> Vec3<Lanes>,
+        v_s: &Vec3<Lanes>,
+        normal: &NormalStep<Lanes>,
+        dt_s: f64,
+        dissipated: &mut [Dissipation; LANES],
+    ) -> TangentialLanes {
+        let mut out = [TangentialStep::default(); LANES];
+        for (l, o) in out.iter_mut().enumerate() {
+            if fresh[l] {
+                s[l] = Default::default();
+            } else {
+                // The carry is lane by lane: this contact's vector in its own lane.
+                Self::transport(&mut s[l], |fs| {
+                    let mut v = Vec3::<Lanes>::zeros();
+                    (v.x.0[l], v.y.0[l], v.z.0[l]) = (fs.x, fs.y, fs.z);
+                    carry(v).lane(l)
+                });
+            }
+            *o = self.step(
+                &c[l],
+                &mut s[l],
+                &v_s.lane(l),
+                &normal.lane(l),
+                dt_s,
+                &mut dissipated[l],
+            );
+        }
+        TangentialLanes {
+            force: Vec3::<Lanes>::from_fn(|l| out[l].force),
+            damping: Vec3::<Lanes>::from_fn(|l| out[l].damping),
+            sliding: std::array::from_fn(|l| out[l].sliding),
+            stored_j: Lanes::from_fn(|l| out[l].stored_j),
+        }
+    }
 
     /// The contact opened this step (its state already carried into the tangent plane of
     /// the step, `v_s` the tangential velocity as in [`Self::step`]): the normal force is

@@ -36,8 +36,10 @@
 //! force into a new tangent plane (that is the DEM engine's geometry; this law works in
 //! the plane it is given, [`TangentialLaw::transport`]).
 
+use super::lanes::{Lanes, Real, Vec3, LANES};
 use super::law::{
-    Bodies, Composite, Contact, Dissipation, NormalLaw, NormalStep, TangentialLaw, TangentialStep,
+    Bodies, Composite, Contact, Dissipation, NormalLaw, NormalStep, TangentialLanes, TangentialLaw,
+    TangentialStep,
 };
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -123,6 +125,37 @@ pub struct LinearNormal {
     pub tension: TensionMode,
 }
 
+impl LinearNormal {
+    /// The law's one formula, for one contact (`T = f64`) or [`LANES`] ([`Lanes`]): at
+    /// overlap δ and rate δ̇ with dashpot `c_n` and the last step's overlap `delta_prev`
+    /// (NaN: unknown), F_n = k_n δ + c_n δ̇ (eq 6-2, 6-21), clamped at zero under
+    /// [`TensionMode::Clamp`], its dashpot part F_n − k_n δ, and the staggered energy
+    /// ½k_n δₙ₋₁δₙ (½k_nδ² when δₙ₋₁ is unknown). Returns the step and the overlap to keep.
+    #[inline(always)]
+    pub fn force<T: Real>(
+        &self,
+        c_n: T,
+        delta_prev: T,
+        overlap_m: T,
+        rate_m_s: T,
+    ) -> (NormalStep<T>, T) {
+        let elastic = T::splat(self.k_n_per_m) * overlap_m;
+        let mut f = elastic + c_n * rate_m_s;
+        if self.tension == TensionMode::Clamp {
+            f = T::select(f.lt(T::splat(0.0)), T::splat(0.0), f);
+        }
+        let prev = T::select(delta_prev.is_nan(), overlap_m, delta_prev);
+        let step = NormalStep {
+            force_n: f,
+            elastic_n: elastic,
+            damping_n: f - elastic,
+            stored_j: T::splat(0.5 * self.k_n_per_m) * overlap_m * prev,
+            contact_radius_m: T::splat(0.0),
+        };
+        (step, overlap_m)
+    }
+}
+
 impl NormalLaw for LinearNormal {
     type Coeffs = Dashpot;
     type State = PreviousOverlap;
@@ -136,7 +169,8 @@ impl NormalLaw for LinearNormal {
         }
     }
 
-    /// F_n = k_n δ + c_n δ̇ (eq 6-2, 6-21), clamped at zero under [`TensionMode::Clamp`].
+    /// F_n = k_n δ + c_n δ̇ (eq 6-2, 6-21), clamped at zero under [`TensionMode::Clamp`]
+    /// ([`LinearNormal::force`]).
     #[inline(always)]
     fn step(
         &self,
@@ -147,24 +181,31 @@ impl NormalLaw for LinearNormal {
         _dt_s: f64,
         _dissipated: &mut Dissipation,
     ) -> NormalStep {
-        let elastic = self.k_n_per_m * overlap_m;
-        let mut f = elastic + c.c_s_per_m * overlap_rate_m_s;
-        if self.tension == TensionMode::Clamp && f < 0.0 {
-            f = 0.0;
+        let (step, prev) = self.force(c.c_s_per_m, s.delta_prev, overlap_m, overlap_rate_m_s);
+        s.delta_prev = prev;
+        step
+    }
+
+    const LANES: bool = true;
+
+    /// [`Self::step`] for [`LANES`] contacts: the same formula ([`LinearNormal::force`]).
+    #[inline(always)]
+    fn step_lanes(
+        &self,
+        c: &[Dashpot; LANES],
+        s: &mut [PreviousOverlap; LANES],
+        overlap_m: Lanes,
+        overlap_rate_m_s: Lanes,
+        _dt_s: f64,
+        _dissipated: &mut [Dissipation; LANES],
+    ) -> NormalStep<Lanes> {
+        let c_n = Lanes::from_fn(|l| c[l].c_s_per_m);
+        let prev = Lanes::from_fn(|l| s[l].delta_prev);
+        let (step, prev) = self.force(c_n, prev, overlap_m, overlap_rate_m_s);
+        for (l, s) in s.iter_mut().enumerate() {
+            s.delta_prev = prev.0[l];
         }
-        let prev = if s.delta_prev.is_nan() {
-            overlap_m
-        } else {
-            s.delta_prev
-        };
-        s.delta_prev = overlap_m;
-        NormalStep {
-            force_n: f,
-            elastic_n: elastic,
-            damping_n: f - elastic,
-            stored_j: 0.5 * self.k_n_per_m * overlap_m * prev,
-            contact_radius_m: 0.0,
-        }
+        step
     }
 
     /// The spring's last half step: ½k_n δₙ₋₁δₙ with δₙ ≤ 0 (zero if δₙ₋₁ is unknown).
@@ -278,6 +319,48 @@ impl TangentialLaw for CoulombSpring {
         )
     }
 
+    const LANES: bool = true;
+
+    /// [`Self::step`] for [`LANES`] contacts: the same formula ([`coulomb`]).
+    #[inline(always)]
+    fn step_lanes(
+        &self,
+        c: &[Dashpot; LANES],
+        s: &mut [ShearSpring; LANES],
+        fresh: [bool; LANES],
+        carry: impl Fn(Vec3<Lanes>) -> Vec3<Lanes>,
+        v_s: &Vec3<Lanes>,
+        normal: &NormalStep<Lanes>,
+        dt_s: f64,
+        dissipated: &mut [Dissipation; LANES],
+    ) -> TangentialLanes {
+        let fs = Vec3::<Lanes>::from_fn(|l| s[l].fs);
+        let fs = Vec3::select(fresh, Vec3::zeros(), carry(fs));
+        let c_s = Lanes::from_fn(|l| c[l].c_s_per_m);
+        let k = coulomb(
+            self.k_s_per_m,
+            c_s,
+            self.mu,
+            fs,
+            *v_s,
+            normal.elastic_n,
+            dt_s,
+        );
+        for (l, (s, d)) in s.iter_mut().zip(dissipated.iter_mut()).enumerate() {
+            if k.sliding[l] {
+                d.friction_j += k.friction_j.0[l];
+            }
+            s.fs = k.fs.lane(l);
+            s.sliding = k.sliding[l];
+        }
+        TangentialLanes {
+            force: k.fs + k.damping,
+            damping: k.damping,
+            sliding: k.sliding,
+            stored_j: k.stored_j,
+        }
+    }
+
     /// The spring slides back to zero at the zero Coulomb limit of an open contact
     /// ([`coulomb_separate`]).
     #[inline]
@@ -333,37 +416,86 @@ pub fn coulomb_step(
     dt_s: f64,
     dissipated: &mut Dissipation,
 ) -> TangentialStep {
-    let fs_prev = s.fs;
-    let mut fs = fs_prev;
-    fs -= v_s * (ks * dt_s);
-    let limit = mu * normal.elastic_n;
-    let mag = fs.norm();
-    let mut damping = V3::zeros();
-    if mag > limit {
-        let lim_fs = if mag > 0.0 { fs * (limit / mag) } else { fs };
-        dissipated.friction_j += if ks > 0.0 {
+    let c = coulomb(
+        ks,
+        c_s,
+        mu,
+        s.fs.into(),
+        (*v_s).into(),
+        normal.elastic_n,
+        dt_s,
+    );
+    if c.sliding {
+        dissipated.friction_j += c.friction_j;
+    }
+    s.fs = c.fs.into();
+    s.sliding = c.sliding;
+    TangentialStep {
+        force: (c.fs + c.damping).into(),
+        damping: c.damping.into(),
+        sliding: c.sliding,
+        stored_j: c.stored_j,
+    }
+}
+
+/// What [`coulomb`] returns.
+#[derive(Debug, Clone, Copy)]
+pub struct CoulombStep<T: Real> {
+    /// The stored elastic shear force after the step, N.
+    pub fs: Vec3<T>,
+    /// The dashpot force (zero where sliding), N.
+    pub damping: Vec3<T>,
+    /// Where the trial force exceeded the Coulomb limit.
+    pub sliding: T::Mask,
+    /// The slip work (eq 6-29, 6-30; module docs) where sliding, J (meaningless elsewhere).
+    pub friction_j: T,
+    /// The staggered stored energy F_s,ₙ·F_s,ₙ₋₁/(2k_s), J.
+    pub stored_j: T,
+}
+
+/// The one formula of [`coulomb_step`], for one contact (`T = f64`) or [`LANES`]
+/// ([`Lanes`]): stored force `fs_prev` (already in the step's tangent plane), tangential
+/// velocity `v_s`, the normal part's elastic force `elastic_n`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn coulomb<T: Real>(
+    ks: f64,
+    c_s: T,
+    mu: f64,
+    fs_prev: Vec3<T>,
+    v_s: Vec3<T>,
+    elastic_n: T,
+    dt_s: f64,
+) -> CoulombStep<T> {
+    let trial = fs_prev - v_s.scale(T::splat(ks * dt_s));
+    let limit = T::splat(mu) * elastic_n;
+    let mag = trial.norm();
+    let sliding = mag.gt(limit);
+    let zero = T::splat(0.0);
+    let (mut fs, mut friction_j, mut damping) = (trial, zero, v_s.scale(-c_s));
+    if T::any(sliding) {
+        // F_s* scaled to the limit (unchanged where |F_s*| = 0: a zero limit of a zero force).
+        let lim_fs = Vec3::select(mag.gt(zero), trial.scale(limit / mag), trial);
+        friction_j = if ks > 0.0 {
             // Slip Δs = (F_s* − F_s)/k_s times the mean of the stored force before and
             // after it: the elastic energy the slip releases.
-            (fs - lim_fs).dot(&(fs_prev + lim_fs)) / (2.0 * ks)
+            (trial - lim_fs).dot(&(fs_prev + lim_fs)) / T::splat(2.0 * ks)
         } else {
-            limit * v_s.norm() * dt_s
+            limit * v_s.norm() * T::splat(dt_s)
         };
-        fs = lim_fs;
-        s.sliding = true;
-    } else {
-        s.sliding = false;
-        damping = v_s * (-c_s);
+        fs = Vec3::select(sliding, lim_fs, trial);
+        damping = Vec3::select(sliding, Vec3::zeros(), damping);
     }
     let stored_j = if ks > 0.0 {
-        fs.dot(&fs_prev) / (2.0 * ks)
+        fs.dot(&fs_prev) / T::splat(2.0 * ks)
     } else {
-        0.0
+        zero
     };
-    s.fs = fs;
-    TangentialStep {
-        force: fs + damping,
+    CoulombStep {
+        fs,
         damping,
-        sliding: s.sliding,
+        sliding,
+        friction_j,
         stored_j,
     }
 }

@@ -31,6 +31,7 @@
 pub mod damping;
 pub mod hertz;
 pub mod hertz_mindlin;
+pub mod lanes;
 pub mod law;
 pub mod linear;
 pub mod mindlin;

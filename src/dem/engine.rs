@@ -21,6 +21,7 @@ use super::isa;
 use super::ledger::Ledger;
 use super::motion::Motion;
 use super::params::{ContactOptions, PairParams, ShearRotation};
+use crate::contact::lanes::{Real, Vec3};
 use crate::contact::law::{
     Bodies, Coeffs, ContactLaw, NormalLaw, NormalState, NormalStep, TangentialLaw, TangentialState,
 };
@@ -573,6 +574,9 @@ pub struct World<L: ContactLaw = LinearLaw> {
     pair_starts: Vec<usize>,
     /// The copy of the hot loops the world runs ([`super::isa`]; the same bits in each).
     code: isa::Code,
+    /// Whether the pair loop computes touching contacts [`LANES`](crate::contact::lanes::LANES)
+    /// at a time where the law can ([`Self::set_lanes`]).
+    lanes: bool,
 }
 
 /// The default thread count of a world: the current rayon pool's size (the global pool
@@ -619,10 +623,48 @@ fn sim_err(time_s: f64, particle: Option<usize>, message: String) -> Error {
 /// Carry a stored shear vector `fs` from the tangent plane of `n_old` into that of `n_new`
 /// (the contact normal turned during the step; `w_a`, `w_b` are the spins of the two
 /// spheres), by the scene's [`ShearRotation`] policy. The contact laws work in the plane
-/// they are given; this geometry is the engine's.
+/// they are given; this geometry is the engine's. One contact ([`carry_shear`]) or
+/// [`LANES`](crate::contact::lanes::LANES) at once, by the same formula.
+#[inline(always)]
+pub(super) fn carry_shear_t<T: Real>(
+    fs: Vec3<T>,
+    n_old: &Vec3<T>,
+    n: &Vec3<T>,
+    w_a: &Vec3<T>,
+    w_b: &Vec3<T>,
+    dt: f64,
+    mode: ShearRotation,
+) -> Vec3<T> {
+    let zero = T::splat(0.0);
+    let mag2 = fs.norm_squared();
+    let held = mag2.gt(zero);
+    if !T::any(held) {
+        return fs;
+    }
+    // Back to the magnitude it had (where the result is not zero).
+    let rescale = |f: Vec3<T>| {
+        let m2 = f.norm_squared();
+        Vec3::select(m2.gt(zero), f.scale((mag2 / m2).sqrt()), f)
+    };
+    let out = match mode {
+        ShearRotation::Rotate => {
+            let tilt = n_old.cross(n);
+            let mut f = fs - fs.cross(&tilt);
+            let spin = T::splat(0.5) * (*w_a + *w_b).dot(n) * T::splat(dt);
+            f = f - f.cross(&n.scale(spin));
+            f = f - n.scale(f.dot(n));
+            rescale(f)
+        }
+        ShearRotation::ProjectRescale => rescale(fs - n.scale(fs.dot(n))),
+        ShearRotation::Project => fs - n.scale(fs.dot(n)),
+    };
+    Vec3::select(held, out, fs)
+}
+
+/// [`carry_shear_t`] for one contact.
 #[inline(always)]
 pub(super) fn carry_shear(
-    mut fs: V3,
+    fs: V3,
     n_old: &V3,
     n: &V3,
     w_a: &V3,
@@ -630,33 +672,8 @@ pub(super) fn carry_shear(
     dt: f64,
     mode: ShearRotation,
 ) -> V3 {
-    let mag2 = fs.norm_squared();
-    if mag2 > 0.0 {
-        match mode {
-            ShearRotation::Rotate => {
-                let tilt = n_old.cross(n);
-                fs -= fs.cross(&tilt);
-                let spin = 0.5 * (w_a + w_b).dot(n) * dt;
-                fs -= fs.cross(&(n * spin));
-                fs -= n * fs.dot(n);
-                let m2 = fs.norm_squared();
-                if m2 > 0.0 {
-                    fs *= (mag2 / m2).sqrt();
-                }
-            }
-            ShearRotation::ProjectRescale => {
-                fs -= n * fs.dot(n);
-                let m2 = fs.norm_squared();
-                if m2 > 0.0 {
-                    fs *= (mag2 / m2).sqrt();
-                }
-            }
-            ShearRotation::Project => {
-                fs -= n * fs.dot(n);
-            }
-        }
-    }
-    fs
+    let v = |x: &V3| Vec3::<f64>::from(*x);
+    carry_shear_t(fs.into(), &v(n_old), &v(n), &v(w_a), &v(w_b), dt, mode).into()
 }
 
 /// Everything the leapfrog update of one domain reads.
@@ -925,6 +942,7 @@ impl<L: ContactLaw> World<L> {
             single_dirty: true,
             threads: default_threads(),
             code: isa::widest(),
+            lanes: true,
             domains: domain_starts(n),
             pair_starts: Vec::new(),
             near: Vec::new(),
@@ -1165,6 +1183,15 @@ impl<L: ContactLaw> World<L> {
     /// The copy of the hot loops the steps run.
     pub fn code(&self) -> isa::Code {
         self.code
+    }
+
+    /// Compute the touching pairs [`LANES`](crate::contact::lanes::LANES) at a time (the
+    /// default, where the law has a lane formula — [`NormalLaw::LANES`] — and the copy of
+    /// the hot loops is a wide one: [`super::isa`]) or one at a time.
+    /// Both give the same bits; this exists to compare them (`tests/dem_threads.rs`, and
+    /// `grainrig bench --lanes on,off`).
+    pub fn set_lanes(&mut self, on: bool) {
+        self.lanes = on;
     }
 
     /// Index `pairs` afresh for the force pass, every pair to be visited at the next step
@@ -1459,6 +1486,9 @@ impl<L: ContactLaw> World<L> {
             box_x: self.box_x,
             vw: (self.box_x - self.box_x_prev) / dt,
             prefetch: n >= PREFETCH_MIN_PARTICLES,
+            // The baseline's 16 SSE registers do not hold the lanes (portable copy, 200
+            // spheres: 0.746 s in lanes against 0.607 one at a time; the same bits).
+            lanes: self.lanes && code != isa::Code::Portable,
         };
         let mut no_pairs: [Pair<L>; 0] = [];
         let pairs: &mut [Pair<L>] = match self.pairs.as_mut() {

@@ -22,11 +22,18 @@
 //!
 //! **Per contact.** The kinematics (eq 6-2..6-6), the transport of the stored shear state
 //! into the new tangent plane and the contact law's normal and tangential parts are the
-//! engine's ([`super::engine`] module docs); this file only orders the work.
+//! engine's ([`super::engine`] module docs); this file only orders the work. Where the
+//! law has a lane formula ([`NormalLaw::LANES`], the linear law) and the copy of the hot
+//! loops is a wide one, the pair loop gathers its touching contacts and computes
+//! [`LANES`] at a time ([`crate::contact::lanes`]), adding their results in list order:
+//! the same bits as one at a time.
 
-use super::engine::{carry_shear, Pair, Wall, WallContact};
+use super::engine::{carry_shear, carry_shear_t, Pair, Wall, WallContact};
 use super::params::ShearRotation;
-use crate::contact::law::{Coeffs, ContactLaw, Dissipation, NormalLaw, TangentialLaw};
+use crate::contact::lanes::{Lanes, Real, Vec3, LANES};
+use crate::contact::law::{
+    Coeffs, ContactLaw, Dissipation, NormalLaw, NormalState, TangentialLaw, TangentialState,
+};
 use nalgebra::Vector3;
 
 type V3 = Vector3<f64>;
@@ -37,7 +44,8 @@ type V3 = Vector3<f64>;
 /// The crossover is below this size: on the idle 2-core machine (`grainrig bench SCENE
 /// --threads 1,2`, the README's DEM speed section) 2 000 spheres run 1.37–1.84× faster on
 /// two threads (the range is from process to process, not understood), 20 000 1.87–1.94× and
-/// 200 000 1.85–1.93×. That
+/// 200 000 1.85–1.93× (with the contacts in lanes, [`crate::contact::lanes`]: 2 000
+/// 1.85×, 20 000 1.76–1.93×, 200 000 2.03×). That
 /// needs a bed numbered along a space-filling curve: the 2 000-sphere bed in its random
 /// placement order (before packing renumbered it, [`crate::dem::packing`] step 6) had 51 %
 /// of its pairs crossing between the domains and ran no faster on two threads (2.52–3.63 s
@@ -160,6 +168,8 @@ pub(crate) struct Kin<'a, L: ContactLaw> {
     pub vw: V3,
     /// Prefetch the second particle's data [`PREFETCH_PAIRS`] pairs ahead (large beds).
     pub prefetch: bool,
+    /// Compute the touching pairs [`LANES`] at a time where the law can ([`NormalLaw::LANES`]).
+    pub lanes: bool,
 }
 
 /// How many pairs ahead the pair loop of a large bed asks for the second particle's data
@@ -202,6 +212,256 @@ fn prefetch<T>(p: *const T) {
     let _ = p;
 }
 
+/// The relative kinematics of a touching pair (eq 6-2..6-6): separation `d` = x_b − x_a
+/// (`dist2` = |d|²), radii, relative velocity `dv` = v_b − v_a and the spins — one contact
+/// or [`LANES`] at once, by the same formula.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn kinematics<T: Real>(
+    d: Vec3<T>,
+    dist2: T,
+    rsum: T,
+    (r_a, r_b): (T, T),
+    dv: Vec3<T>,
+    w_a: &Vec3<T>,
+    w_b: &Vec3<T>,
+) -> Kinematics<T> {
+    let dist = dist2.sqrt();
+    let n = d.unscale(dist);
+    let delta = rsum - dist;
+    let half = T::splat(0.5);
+    // Lever arms to the contact point (the overlap shared equally).
+    let ra = r_a - half * delta;
+    let rb = r_b - half * delta;
+    let wsum = w_a.scale(ra) + w_b.scale(rb);
+    let u = dv - wsum.cross(&n);
+    let un = u.dot(&n);
+    Kinematics {
+        n,
+        delta,
+        ra,
+        rb,
+        ut: u - n.scale(un),
+        un,
+    }
+}
+
+/// What [`kinematics`] returns: the unit normal n (a to b), the overlap δ, the lever arms,
+/// the tangential relative velocity and the normal one (b relative to a along n).
+struct Kinematics<T> {
+    n: Vec3<T>,
+    delta: T,
+    ra: T,
+    rb: T,
+    ut: Vec3<T>,
+    un: T,
+}
+
+/// The touching contacts the pair loop has found and not yet computed ([`LANES`] at most):
+/// their inputs gathered by component, computed together by the law's lane formula
+/// ([`NormalLaw::step_lanes`]), then added into the accumulators and sums lane by lane in
+/// list order — every addition in the order of a loop computing one contact at a time, so
+/// the result has the bits of that loop (`tests/dem_threads.rs`).
+struct Batch<L: ContactLaw> {
+    len: usize,
+    q: [u32; LANES],
+    ia: [u32; LANES],
+    ib: [u32; LANES],
+    d: Vec3<Lanes>,
+    dist2: Lanes,
+    rsum: Lanes,
+    r_a: Lanes,
+    r_b: Lanes,
+    dv: Vec3<Lanes>,
+    w_a: Vec3<Lanes>,
+    w_b: Vec3<Lanes>,
+    n_old: Vec3<Lanes>,
+    fresh: [bool; LANES],
+    cn: [<L::Normal as NormalLaw>::Coeffs; LANES],
+    ct: [<L::Tangential as TangentialLaw>::Coeffs; LANES],
+    normal: [NormalState<L>; LANES],
+    tangential: [TangentialState<L>; LANES],
+}
+
+/// [`kinematics`] of the pair (`a`, `b`), one contact (where it is not gathered into lanes).
+#[inline(always)]
+fn one_kinematics<L: ContactLaw>(
+    k: &Kin<'_, L>,
+    (a, b): (usize, usize),
+    d: V3,
+    dist2: f64,
+    rsum: f64,
+) -> Kinematics<f64> {
+    let (r, v, w) = (
+        (k.radius[a], k.radius[b]),
+        k.vel[b] - k.vel[a],
+        (k.omega[a], k.omega[b]),
+    );
+    kinematics(d.into(), dist2, rsum, r, v.into(), &w.0.into(), &w.1.into())
+}
+
+/// Add a pair contact's force on b `f` (its dashpot parts `f_dn`, `f_ds`) to b's
+/// accumulator and the opposite to a's: b first, then a, as every path does.
+#[inline(always)]
+fn add_pair_force(acc: &mut [Acc], (ia, ib): (usize, usize), f: V3, f_dn: V3, f_ds: V3) {
+    let ab = &mut acc[ib];
+    ab.force += f;
+    ab.f_dn += f_dn;
+    ab.f_ds += f_ds;
+    let aa = &mut acc[ia];
+    aa.force -= f;
+    aa.f_dn -= f_dn;
+    aa.f_ds -= f_ds;
+}
+
+#[inline(always)]
+fn put(v: &mut Vec3<Lanes>, l: usize, x: &V3) {
+    (v.x.0[l], v.y.0[l], v.z.0[l]) = (x.x, x.y, x.z);
+}
+
+impl<L: ContactLaw> Batch<L> {
+    fn new() -> Self {
+        let z = Lanes::splat(0.0);
+        let z3 = Vec3::new(z, z, z);
+        Batch {
+            len: 0,
+            q: [0; LANES],
+            ia: [0; LANES],
+            ib: [0; LANES],
+            d: z3,
+            dist2: z,
+            rsum: z,
+            r_a: z,
+            r_b: z,
+            dv: z3,
+            w_a: z3,
+            w_b: z3,
+            n_old: z3,
+            fresh: [true; LANES],
+            cn: [Default::default(); LANES],
+            ct: [Default::default(); LANES],
+            normal: [Default::default(); LANES],
+            tangential: [Default::default(); LANES],
+        }
+    }
+
+    /// Lane `len..` a copy of lane 0, so that every lane the formula computes holds a
+    /// real contact (their results are not read).
+    #[cold]
+    fn pad(&mut self) {
+        for l in self.len..LANES {
+            for v in [
+                &mut self.d,
+                &mut self.dv,
+                &mut self.w_a,
+                &mut self.w_b,
+                &mut self.n_old,
+            ] {
+                (v.x.0[l], v.y.0[l], v.z.0[l]) = (v.x.0[0], v.y.0[0], v.z.0[0]);
+            }
+            for v in [
+                &mut self.dist2,
+                &mut self.rsum,
+                &mut self.r_a,
+                &mut self.r_b,
+            ] {
+                v.0[l] = v.0[0];
+            }
+            self.fresh[l] = self.fresh[0];
+            self.cn[l] = self.cn[0];
+            self.ct[l] = self.ct[0];
+            self.normal[l] = self.normal[0];
+            self.tangential[l] = self.tangential[0];
+        }
+    }
+
+    /// Compute the gathered contacts and add them in, in list order; empties the batch.
+    #[inline(always)]
+    fn flush(&mut self, k: &Kin<'_, L>, pairs: &mut [Pair<L>], acc: &mut [Acc], s: &mut ForceSums) {
+        if self.len == 0 {
+            return;
+        }
+        if self.len < LANES {
+            self.pad();
+        }
+        let (nlaw, tlaw) = (k.pp.normal(), k.pp.tangential());
+        let shear = tlaw.active();
+        let (dt, rot_mode) = (k.dt, k.rot_mode);
+        let kin = kinematics(
+            self.d,
+            self.dist2,
+            self.rsum,
+            (self.r_a, self.r_b),
+            self.dv,
+            &self.w_a,
+            &self.w_b,
+        );
+        let n = kin.n;
+        let mut known = [Dissipation::default(); LANES];
+        let ns = nlaw.step_lanes(
+            &self.cn,
+            &mut self.normal,
+            kin.delta,
+            -kin.un,
+            dt,
+            &mut known,
+        );
+        let mut fb = n.scale(ns.force_n);
+        let fdn = n.scale(ns.damping_n);
+        let zero = Vec3::<Lanes>::zeros();
+        let (mut fds, mut tq, mut tqd) = (zero, zero, zero);
+        let (mut sliding, mut stored_s) = ([false; LANES], Lanes::splat(0.0));
+        if shear {
+            let (n_old, w_a, w_b) = (self.n_old, self.w_a, self.w_b);
+            let ts = tlaw.step_lanes(
+                &self.ct,
+                &mut self.tangential,
+                self.fresh,
+                #[inline(always)]
+                |fs| carry_shear_t(fs, &n_old, &n, &w_a, &w_b, dt, rot_mode),
+                &kin.ut,
+                &ns,
+                dt,
+                &mut known,
+            );
+            sliding = ts.sliding;
+            stored_s = ts.stored_j;
+            fds = ts.damping;
+            fb = fb + ts.force;
+            tq = n.cross(&ts.force);
+            tqd = n.cross(&fds);
+        }
+        let (ta, tda) = (tq.scale(kin.ra), tqd.scale(kin.ra));
+        let (tb, tdb) = (tq.scale(kin.rb), tqd.scale(kin.rb));
+        for l in 0..self.len {
+            let (ia, ib) = (self.ia[l] as usize, self.ib[l] as usize);
+            s.spring_n += ns.stored_j.0[l];
+            s.pp_contacts += 1;
+            s.normal_force_sum += ns.force_n.0[l].abs();
+            s.known += known[l];
+            if shear {
+                if sliding[l] {
+                    s.sliding += 1;
+                }
+                s.spring_s += stored_s.0[l];
+                let aa = &mut acc[ia];
+                aa.torque -= ta.lane(l);
+                aa.t_ds -= tda.lane(l);
+                let ab = &mut acc[ib];
+                ab.torque -= tb.lane(l);
+                ab.t_ds -= tdb.lane(l);
+            }
+            let p = &mut pairs[self.q[l] as usize];
+            p.n = n.lane(l);
+            p.touching = true;
+            p.normal = self.normal[l];
+            p.tangential = self.tangential[l];
+            add_pair_force(acc, (ia, ib), fb.lane(l), fdn.lane(l), fds.lane(l));
+        }
+        self.len = 0;
+    }
+}
+
 /// The particle–particle contacts of `pairs` (with their index `near`, the same length),
 /// adding into `acc` (which holds particles `off..off + acc.len()`) in list order.
 #[inline(always)]
@@ -222,6 +482,10 @@ pub(crate) fn pair_forces<L: ContactLaw>(
     let na = acc.len();
     let ahead = PREFETCH_PAIRS;
     assert_eq!(pairs.len(), near.len());
+    let lanes = k.lanes
+        && <L::Normal as NormalLaw>::LANES
+        && (!shear || <L::Tangential as TangentialLaw>::LANES);
+    let mut batch = Batch::<L>::new();
     for q in 0..near.len() {
         if k.prefetch {
             if let Some(next) = near.get(q + ahead) {
@@ -250,6 +514,11 @@ pub(crate) fn pair_forces<L: ContactLaw>(
                 // Apart since a step that left it in its apart state: nothing to do.
                 continue;
             }
+            if lanes && (pairs[q].touching || nlaw.remembers(&pairs[q].normal)) {
+                // Work that adds to the sums: the contacts gathered so far first, so that
+                // every sum keeps list order.
+                batch.flush(k, pairs, acc, s);
+            }
             let p = &mut pairs[q];
             if p.touching {
                 // The contact opened this step.
@@ -259,14 +528,10 @@ pub(crate) fn pair_forces<L: ContactLaw>(
                 if shear {
                     // Its tangential state slides back at zero normal force: the
                     // kinematics of this step, as for a touching contact.
-                    let n = d / dist;
-                    let delta = rsum - dist;
-                    let ra = radius[a] - 0.5 * delta;
-                    let rb = radius[b] - 0.5 * delta;
-                    let wsum = omega[a] * ra + omega[b] * rb;
-                    let u = vel[b] - vel[a] - wsum.cross(&n);
-                    let ut = u - n * u.dot(&n);
-                    let (n_old, wa, wb) = (p.n, &omega[a], &omega[b]);
+                    let (wa, wb) = (&omega[a], &omega[b]);
+                    let kin = one_kinematics(k, (a, b), d, dist2, rsum);
+                    let (n, ut): (V3, V3) = (kin.n.into(), kin.ut.into());
+                    let n_old = p.n;
                     L::Tangential::transport(
                         &mut p.tangential,
                         #[inline(always)]
@@ -290,16 +555,35 @@ pub(crate) fn pair_forces<L: ContactLaw>(
             }
             continue;
         }
-        let p = &mut pairs[q];
         near[q].visit = true;
-        let dist = dist2.sqrt();
-        let n = d / dist;
-        let delta = rsum - dist;
-        let ra = radius[a] - 0.5 * delta;
-        let rb = radius[b] - 0.5 * delta;
-        let wsum = omega[a] * ra + omega[b] * rb;
-        let u = vel[b] - vel[a] - wsum.cross(&n);
-        let un = u.dot(&n);
+        if lanes {
+            let (l, p) = (batch.len, &pairs[q]);
+            let g = &mut batch;
+            put(&mut g.d, l, &d);
+            g.dist2.0[l] = dist2;
+            g.rsum.0[l] = rsum;
+            g.r_a.0[l] = radius[a];
+            g.r_b.0[l] = radius[b];
+            put(&mut g.dv, l, &(vel[b] - vel[a]));
+            put(&mut g.w_a, l, &omega[a]);
+            put(&mut g.w_b, l, &omega[b]);
+            put(&mut g.n_old, l, &p.n);
+            g.fresh[l] = !p.touching;
+            (g.cn[l], g.ct[l]) = p.coeffs;
+            g.normal[l] = p.normal;
+            g.tangential[l] = p.tangential;
+            g.q[l] = q as u32;
+            (g.ia[l], g.ib[l]) = ((a - off) as u32, (b - off) as u32);
+            g.len = l + 1;
+            if g.len == LANES {
+                batch.flush(k, pairs, acc, s);
+            }
+            continue;
+        }
+        let p = &mut pairs[q];
+        let kin = one_kinematics(k, (a, b), d, dist2, rsum);
+        let (n, delta, ra, rb, un): (V3, _, _, _, _) =
+            (kin.n.into(), kin.delta, kin.ra, kin.rb, kin.un);
         let (cn, ct) = &p.coeffs;
         let ns = nlaw.step(cn, &mut p.normal, delta, -un, dt, &mut s.known);
         s.spring_n += ns.stored_j;
@@ -310,7 +594,7 @@ pub(crate) fn pair_forces<L: ContactLaw>(
         let mut fds = V3::zeros();
         let (ia, ib) = (a - off, b - off);
         if shear {
-            let ut = u - n * un;
+            let ut: V3 = kin.ut.into();
             // Carry the stored shear state into the new tangent plane.
             if p.touching {
                 let (n_old, wa, wb) = (p.n, &omega[a], &omega[b]);
@@ -341,15 +625,9 @@ pub(crate) fn pair_forces<L: ContactLaw>(
         }
         p.n = n;
         p.touching = true;
-        let ab = &mut acc[ib];
-        ab.force += fb;
-        ab.f_dn += fdn;
-        ab.f_ds += fds;
-        let aa = &mut acc[ia];
-        aa.force -= fb;
-        aa.f_dn -= fdn;
-        aa.f_ds -= fds;
+        add_pair_force(acc, (ia, ib), fb, fdn, fds);
     }
+    batch.flush(k, pairs, acc, s);
     Ok(())
 }
 

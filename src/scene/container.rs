@@ -129,6 +129,7 @@ pub fn run(doc: &SceneDoc, opts: &RunOptions) -> Result<Outcome> {
         time_step_s: None,
         output: opts.checked_plan(&doc.stem(), scene_dir.as_deref())?,
         code: None,
+        one_at_a_time: false,
     };
     let res = container::run(&s, &po, opts.halve_dt).map_err(|e| doc.locate(name_step(e)))?;
     let report = container::report::report(&res);

@@ -250,6 +250,7 @@ pub fn run(
         time_step_s: None,
         output,
         code: None,
+        one_at_a_time: false,
     };
     let mut results = container::sweep(&plan.scene, &list, &opts)?;
     let (bg, bgu) = if plan.background {

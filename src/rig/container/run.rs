@@ -40,6 +40,10 @@ pub struct PointOptions {
     /// ([`crate::dem::isa`]; the same bits, to compare their speed: `grainrig bench --code`).
     /// `None`: the widest.
     pub code: Option<crate::dem::isa::Code>,
+    /// Compute the touching pairs one at a time instead of
+    /// [`LANES`](crate::contact::lanes::LANES) at a time ([`crate::dem::engine::World::set_lanes`];
+    /// the same bits, to compare their speed: `grainrig bench --lanes on,off`).
+    pub one_at_a_time: bool,
 }
 
 /// The settled bed and the box around it, ready for any operating point.
@@ -170,6 +174,7 @@ fn shake<L: ContactLaw>(
     contact_law: Option<super::contact_law::LawPoint>,
 ) -> Result<PointResult> {
     world.set_code(o.code.unwrap_or_else(crate::dem::isa::widest));
+    world.set_lanes(!o.one_at_a_time);
     let dt = world.dt;
     // eq 6-17 on the settled bed's contacts at the start of shaking (what the step is
     // measured against in a work–precision study)
@@ -581,6 +586,7 @@ pub fn run(s: &ContainerScene, o: &PointOptions, halve_dt: bool) -> Result<Conta
                         time_step_s: Some(0.5 * r.time_step_s),
                         output: OutputPlan::default(),
                         code: po.code,
+                        one_at_a_time: po.one_at_a_time,
                     },
                 )?;
                 r.halved_dt = Some(HalvedPoint {
