@@ -47,6 +47,11 @@
 //! energy, see [`crate::contact::linear`]), so that Δ(stored) + dissipated = work done on
 //! the contact.
 //!
+//! A part may also run its formula for [`LANES`] contacts side by side
+//! ([`NormalLaw::LANES`], [`NormalLaw::step_lanes`], [`TangentialLaw::step_lanes`]): the
+//! formula is then written once over [`crate::contact::lanes::Real`] and each lane gives the
+//! bits of the one-contact step (the linear law; the others compute one contact at a time).
+//!
 //! Left out (not needed by any law yet): rolling and twisting resistance parts, adhesion.
 
 use super::lanes::{Lanes, Vec3, LANES};
