@@ -22,8 +22,8 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Contacts computed side by side. Measured on the 200-sphere scene, one thread, the x86-64-v4
 /// copy (`grainrig bench --threads 1 --repeats 5`, alternating builds, two rounds): 4 lanes
-/// 0.484–0.485 s, 8 lanes 0.480–0.481, 16 lanes 0.465–0.468, 32 lanes 0.574 (the lanes no
-/// longer fit the registers); one contact at a time 0.538.
+/// 0.484–0.485 s, 8 lanes 0.480–0.481, 16 lanes 0.465–0.468, 32 lanes 0.574 (why was not
+/// looked into); one contact at a time 0.535–0.538.
 pub const LANES: usize = 16;
 
 /// The arithmetic a law written once for one contact or for [`LANES`] needs.

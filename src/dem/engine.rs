@@ -1486,7 +1486,7 @@ impl<L: ContactLaw> World<L> {
             box_x: self.box_x,
             vw: (self.box_x - self.box_x_prev) / dt,
             prefetch: n >= PREFETCH_MIN_PARTICLES,
-            // The baseline's 16 SSE registers do not hold the lanes (portable copy, 200
+            // Lanes only in the wide copies: in the portable one they ran slower (200
             // spheres: 0.746 s in lanes against 0.607 one at a time; the same bits).
             lanes: self.lanes && code != isa::Code::Portable,
         };
