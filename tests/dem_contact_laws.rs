@@ -435,3 +435,112 @@ fn wide_and_portable_code_give_the_same_bits_under_the_nonlinear_laws() {
     let run = |wide| shake(&bed, prony(false), prony(true), dt, 0.05, 1, wide);
     same(&run(true), &run(false));
 }
+
+/// A lattice of `n` spheres (R, M above) in a floor of `lx` × `ly` under Hertz–Mindlin with
+/// μ = 1 (E = 4 MPa, ν = 0.4, ζ = 0.18), with seeded random velocities and spins so that
+/// contacts form, slide and open within a few hundred steps.
+fn hertz_mindlin_lattice(
+    n: usize,
+    (lx, ly): (f64, f64),
+    shear_rotation: ShearRotation,
+    tension: TensionMode,
+) -> World<grainrig::contact::HertzMindlinLaw> {
+    use rand::{Rng, SeedableRng};
+    let g = grain(4.0e6, 0.18);
+    let inner = [lx, ly, 0.04];
+    let positions = grainrig::dem::lattice::lattice_positions(n, R, inner, 0.02, 7).unwrap();
+    let walls = box_walls(inner, None);
+    let escape = escape_planes(&walls, Some(1.0));
+    let mut w = World::build(Setup {
+        radii: vec![R; positions.len()],
+        masses: vec![M; positions.len()],
+        positions,
+        walls,
+        escape,
+        pp: g.hertz_mindlin(false, 1.0, tension),
+        pw: g.hertz_mindlin(true, 1.0, tension),
+        shear_rotation,
+        gravity: V3::new(0.0, 0.0, -9.81),
+        time_step_s: Some(1e-5),
+        phase: "shaking",
+    })
+    .unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    for i in 0..w.len() {
+        w.vel[i] = V3::from_fn(|_, _| rng.gen_range(-0.2..0.2));
+        w.omega[i] = V3::from_fn(|_, _| rng.gen_range(-20.0..20.0));
+    }
+    w
+}
+
+/// Hertz–Mindlin's lane formulas (the pair loop computes its touching contacts sixteen at a
+/// time where the law has them: [`grainrig::contact::lanes`]) give the bits of one contact
+/// at a time — positions, velocities, spins, contact table, wall contacts and ledger —
+/// under each shear rotation policy and both tension policies, on one domain (300 spheres)
+/// and on two domains and two threads (2 400 spheres). The reference is the one-contact
+/// path; the lanes could differ in an operation's order or rounding, in a branch taken as
+/// a select (the unknown energy history, the stiffness kept where the contact radius gives
+/// none, the exchange of a relaxed spring), or in the order of the ledger's additions.
+#[test]
+fn hertz_mindlin_in_lanes_gives_the_same_bits_as_one_at_a_time() {
+    use grainrig::dem::Motion;
+    let cases = [
+        (
+            300,
+            (0.12, 0.18),
+            ShearRotation::Rotate,
+            TensionMode::Clamp,
+            1,
+            2000,
+        ),
+        (
+            300,
+            (0.12, 0.18),
+            ShearRotation::ProjectRescale,
+            TensionMode::Allow,
+            1,
+            1500,
+        ),
+        (
+            300,
+            (0.12, 0.18),
+            ShearRotation::Project,
+            TensionMode::Clamp,
+            1,
+            1500,
+        ),
+        (
+            2400,
+            (0.72, 0.48),
+            ShearRotation::Rotate,
+            TensionMode::Clamp,
+            2,
+            500,
+        ),
+    ];
+    for (n, floor, rotation, tension, threads, steps) in cases {
+        let run = |lanes: bool| {
+            let mut w = hertz_mindlin_lattice(n, floor, rotation, tension);
+            w.set_lanes(lanes);
+            w.threads = threads;
+            let m = Sinusoid::from_acceleration(1.6 * 9.81, 50.0, V3::z());
+            w.set_box(m.displacement(0.0), m.displacement(-w.dt));
+            w.reset_ledger();
+            w.run_prescribed(&m, steps).unwrap();
+            w
+        };
+        let (a, b) = (run(true), run(false));
+        // Lanes run in the wide copies only (the portable copy computes one at a time).
+        println!(
+            "{n} spheres, {rotation:?}, {tension:?}: code {}, {:?}",
+            a.code().name(),
+            a.stats
+        );
+        assert!(
+            a.stats.pp_contacts > 16 && a.stats.sliding_contacts > 0,
+            "{n} spheres, {rotation:?}: {:?}",
+            a.stats
+        );
+        same(&a, &b);
+    }
+}

@@ -16,7 +16,7 @@
 //! The no-slip Mindlin stiffness k_t = 8G*a (eq 5-16: per sphere 8Ga/(2 − ν); two identical
 //! spheres in series G* = G/(2(2 − ν)), a sphere on a rigid wall G* = G/(2 − ν)), an
 //! incremental spring with Coulomb slip at μ F_el and a shear dashpot c_t = 2ζ_s√(k_t m_eff),
-//! exactly the linear law's spring ([`crate::contact::linear::coulomb_step`]) at the
+//! exactly the linear law's spring ([`crate::contact::linear::coulomb`]) at the
 //! stiffness of the step. The micro-slip of eq 5-14's softening branch is left out (as
 //! LIGGGHTS and Yade leave it out): the stiffness follows the contact area only.
 //!
@@ -30,15 +30,26 @@
 //!   |F_s|²/2 · (1/k_t,new − 1/k_t,old). That exchange is booked with the friction work
 //!   (positive while the contact stiffens, negative while it softens; zero over a
 //!   load–unload at held shear force): it is the energy Mindlin–Deresiewicz's partial slip
-//!   moves, and booking it keeps the ledger closed.
+//!   moves, and booking it keeps the ledger closed. A contact books it and its slip work
+//!   as one sum (exchange + slip), one addition to the ledger per contact.
+//!
+//! # One formula, one contact or sixteen
+//! [`HertzNormal`]'s force and staggered energy and [`MindlinCoulomb`]'s stiffness,
+//! exchange and spring are written once over [`Real`] ([`crate::contact::lanes`]): `f64`
+//! for one contact (the wall pass, [`crate::contact::law::Contact`]) and [`Lanes`] for the
+//! DEM pair loop's touching contacts, sixteen at a time with the bits of one at a time
+//! (`tests/dem_contact_laws.rs`). The branches of the one-contact formulas (an unknown
+//! energy history, a contact radius that gives no stiffness, a relaxed spring) are selects.
 //!
 //! Left out: the normal force's share of the tangential potential (∂/∂δ of ½k_t s²),
 //! adhesion, plasticity, rolling resistance, a deformable wall.
 
+use super::lanes::{Lanes, Real, Vec3, LANES};
 use super::law::{
-    Bodies, Composite, Dissipation, NormalLaw, NormalStep, TangentialLaw, TangentialStep,
+    Bodies, Composite, Dissipation, NormalLaw, NormalStep, TangentialLanes, TangentialLaw,
+    TangentialStep,
 };
-use super::linear::{coulomb_separate, coulomb_step, ShearSpring, TensionMode};
+use super::linear::{coulomb, coulomb_separate, CoulombStep, ShearSpring, TensionMode};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -102,20 +113,87 @@ impl StaggeredSpring {
     /// The energy booked at overlap δₙ: Eₙ₋₁ + ½F_el,ₙ₋₁(δₙ − δₙ₋₂), or `state_fn` when the
     /// history is unknown. Records δₙ, F_el,ₙ and Eₙ for the next step, less `dissipated_j`
     /// (the work a hereditary law booked as dissipated this step, which is not stored).
+    /// The formula is `Staggered::book`'s.
     #[inline(always)]
     pub fn book(&mut self, delta: f64, elastic: f64, state_fn: f64, dissipated_j: f64) -> f64 {
-        let e = if self.delta_prev.is_nan() {
-            // Unknown history: δₙ₋₁ := δₙ, so the next step's δₙ₋₂ is δₙ (as the linear law).
-            self.delta_prev = delta;
-            state_fn
-        } else {
-            self.energy_prev + 0.5 * self.elastic_prev * (delta - self.delta_prev2) - dissipated_j
-        };
-        self.delta_prev2 = self.delta_prev;
+        let mut t = self.load();
+        let e = t.book(delta, elastic, state_fn, dissipated_j);
+        *self = Self::from(t);
+        e
+    }
+
+    #[inline(always)]
+    fn load(&self) -> Staggered<f64> {
+        Staggered {
+            delta_prev: self.delta_prev,
+            delta_prev2: self.delta_prev2,
+            elastic_prev: self.elastic_prev,
+            energy_prev: self.energy_prev,
+        }
+    }
+}
+
+impl From<Staggered<f64>> for StaggeredSpring {
+    #[inline(always)]
+    fn from(t: Staggered<f64>) -> Self {
+        Self {
+            delta_prev: t.delta_prev,
+            delta_prev2: t.delta_prev2,
+            elastic_prev: t.elastic_prev,
+            energy_prev: t.energy_prev,
+        }
+    }
+}
+
+/// [`StaggeredSpring`]'s fields over [`Real`]: one contact's (`f64`) or [`LANES`]'.
+#[derive(Debug, Clone, Copy)]
+struct Staggered<T> {
+    delta_prev: T,
+    delta_prev2: T,
+    elastic_prev: T,
+    energy_prev: T,
+}
+
+impl<T: Real> Staggered<T> {
+    /// The one formula of [`StaggeredSpring::book`] (both sides computed, each lane taking
+    /// its own: the bits of the branch).
+    #[inline(always)]
+    fn book(&mut self, delta: T, elastic: T, state_fn: T, dissipated_j: T) -> T {
+        // Unknown history: δₙ₋₁ := δₙ, so the next step's δₙ₋₂ is δₙ (as the linear law).
+        let unknown = self.delta_prev.is_nan();
+        let known = self.energy_prev
+            + T::splat(0.5) * self.elastic_prev * (delta - self.delta_prev2)
+            - dissipated_j;
+        let e = T::select(unknown, state_fn, known);
+        self.delta_prev2 = T::select(unknown, delta, self.delta_prev);
         self.delta_prev = delta;
         self.elastic_prev = elastic;
         self.energy_prev = e;
         e
+    }
+}
+
+impl Staggered<Lanes> {
+    #[inline(always)]
+    fn gather(s: &[StaggeredSpring; LANES]) -> Self {
+        Staggered {
+            delta_prev: Lanes::from_fn(|l| s[l].delta_prev),
+            delta_prev2: Lanes::from_fn(|l| s[l].delta_prev2),
+            elastic_prev: Lanes::from_fn(|l| s[l].elastic_prev),
+            energy_prev: Lanes::from_fn(|l| s[l].energy_prev),
+        }
+    }
+
+    #[inline(always)]
+    fn scatter(&self, s: &mut [StaggeredSpring; LANES]) {
+        for (l, s) in s.iter_mut().enumerate() {
+            *s = StaggeredSpring {
+                delta_prev: self.delta_prev.0[l],
+                delta_prev2: self.delta_prev2.0[l],
+                elastic_prev: self.elastic_prev.0[l],
+                energy_prev: self.energy_prev.0[l],
+            };
+        }
     }
 }
 
@@ -152,6 +230,41 @@ impl HertzCoeffs {
     }
 }
 
+impl HertzNormal {
+    /// The law's one formula, for one contact (`T = f64`) or [`LANES`] ([`Lanes`]): at
+    /// overlap δ and rate δ̇ with the contact's 4/3 E*√R*, R* and m_eff, F_el = 4/3 E*√R*
+    /// δ^{3/2} (eq 5-4), the dashpot 2ζ√(k(δ) m_eff) δ̇ on the tangent stiffness k(δ) =
+    /// 3/2 · 4/3 E*√R* √δ (eq 5-7, 6-22), the total clamped at zero under
+    /// [`TensionMode::Clamp`], the staggered energy (module docs) and the contact radius
+    /// a = √(R*δ) for the Mindlin spring.
+    #[inline(always)]
+    fn force<T: Real>(
+        &self,
+        (k_hertz, r_star_m, m_eff_kg): (T, T, T),
+        s: &mut Staggered<T>,
+        overlap_m: T,
+        rate_m_s: T,
+    ) -> NormalStep<T> {
+        let root = overlap_m.sqrt();
+        let elastic = k_hertz * overlap_m * root;
+        let k = T::splat(1.5) * k_hertz * root;
+        let c_n = T::splat(2.0 * self.damping_ratio) * (k * m_eff_kg).sqrt();
+        let mut f = elastic + c_n * rate_m_s;
+        if self.tension == TensionMode::Clamp {
+            f = T::select(f.lt(T::splat(0.0)), T::splat(0.0), f);
+        }
+        let state_fn = T::splat(0.4) * elastic * overlap_m;
+        let stored_j = s.book(overlap_m, elastic, state_fn, T::splat(0.0));
+        NormalStep {
+            force_n: f,
+            elastic_n: elastic,
+            damping_n: f - elastic,
+            stored_j,
+            contact_radius_m: (r_star_m * overlap_m).sqrt(),
+        }
+    }
+}
+
 impl NormalLaw for HertzNormal {
     type Coeffs = HertzCoeffs;
     type State = StaggeredSpring;
@@ -166,7 +279,7 @@ impl NormalLaw for HertzNormal {
     }
 
     /// F = 4/3 E*√R* δ^{3/2} + 2ζ√(k(δ) m_eff) δ̇ (eq 5-4, 6-22), clamped at zero under
-    /// [`TensionMode::Clamp`].
+    /// [`TensionMode::Clamp`] (`HertzNormal::force`).
     #[inline(always)]
     fn step(
         &self,
@@ -177,22 +290,39 @@ impl NormalLaw for HertzNormal {
         _dt_s: f64,
         _dissipated: &mut Dissipation,
     ) -> NormalStep {
-        let root = overlap_m.sqrt();
-        let elastic = c.k_hertz * overlap_m * root;
-        let k = 1.5 * c.k_hertz * root;
-        let c_n = 2.0 * self.damping_ratio * (k * c.m_eff_kg).sqrt();
-        let mut f = elastic + c_n * overlap_rate_m_s;
-        if self.tension == TensionMode::Clamp && f < 0.0 {
-            f = 0.0;
-        }
-        let stored_j = s.book(overlap_m, elastic, 0.4 * elastic * overlap_m, 0.0);
-        NormalStep {
-            force_n: f,
-            elastic_n: elastic,
-            damping_n: f - elastic,
-            stored_j,
-            contact_radius_m: (c.r_star_m * overlap_m).sqrt(),
-        }
+        let mut t = s.load();
+        let step = self.force(
+            (c.k_hertz, c.r_star_m, c.m_eff_kg),
+            &mut t,
+            overlap_m,
+            overlap_rate_m_s,
+        );
+        *s = t.into();
+        step
+    }
+
+    const LANES: bool = true;
+
+    /// [`Self::step`] for [`LANES`] contacts: the same formula (`HertzNormal::force`).
+    #[inline(always)]
+    fn step_lanes(
+        &self,
+        c: &[HertzCoeffs; LANES],
+        s: &mut [StaggeredSpring; LANES],
+        overlap_m: Lanes,
+        overlap_rate_m_s: Lanes,
+        _dt_s: f64,
+        _dissipated: &mut [Dissipation; LANES],
+    ) -> NormalStep<Lanes> {
+        let coeffs = (
+            Lanes::from_fn(|l| c[l].k_hertz),
+            Lanes::from_fn(|l| c[l].r_star_m),
+            Lanes::from_fn(|l| c[l].m_eff_kg),
+        );
+        let mut t = Staggered::gather(s);
+        let step = self.force(coeffs, &mut t, overlap_m, overlap_rate_m_s);
+        t.scatter(s);
+        step
     }
 
     /// The spring's last half step at δₙ ≤ 0 (zero if the history is unknown).
@@ -270,6 +400,38 @@ impl MindlinCoulomb {
     fn stiffness_at(&self, a_m: f64) -> f64 {
         8.0 * self.g_star_pa * a_m
     }
+
+    /// The law's one formula, for one contact (`T = f64`) or [`LANES`] ([`Lanes`]): the
+    /// stiffness k_t = 8G*a at this step's contact radius (eq 5-16; the last step's k_t
+    /// where a gives none), the energy |F_s|²/2 · (1/k_t,prev − 1/k_t) the change moves at
+    /// held force (module docs; zero for a relaxed spring, k_t,prev = 0), and the linear
+    /// law's spring step at k_t with the dashpot 2ζ_s√(k_t m_eff) (eq 6-22; [`coulomb`]).
+    /// Returns the spring step, k_t to keep, and the friction work to book: the exchange
+    /// plus the slip work where it slid, added as one sum (so one contact adds to the
+    /// ledger once, as a lane does).
+    #[inline(always)]
+    fn shear<T: Real>(
+        &self,
+        m_eff: T,
+        k_prev: T,
+        fs: Vec3<T>,
+        v_s: Vec3<T>,
+        normal: &NormalStep<T>,
+        dt_s: f64,
+    ) -> (CoulombStep<T>, T, T) {
+        let zero = T::splat(0.0);
+        let k_new = T::splat(8.0 * self.g_star_pa) * normal.contact_radius_m;
+        // A NaN or zero k_new is not > 0: the last step's stiffness.
+        let k = T::select(k_new.gt(zero), k_new, k_prev);
+        // Where k_t,prev > 0, k_t > 0 too; where k_t = k_t,prev the bracket is 0.
+        let one = T::splat(1.0);
+        let moved = T::splat(0.5) * fs.norm_squared() * (one / k_prev - one / k);
+        let exchange = T::select(k_prev.gt(zero), moved, zero);
+        let c_t = T::splat(2.0 * self.damping_ratio) * (k * m_eff).sqrt();
+        let step = coulomb(k, c_t, self.mu, fs, v_s, normal.elastic_n, dt_s);
+        let friction_j = exchange + T::select(step.sliding, step.friction_j, zero);
+        (step, k, friction_j)
+    }
 }
 
 impl TangentialLaw for MindlinCoulomb {
@@ -285,8 +447,8 @@ impl TangentialLaw for MindlinCoulomb {
         self.mu > 0.0 && self.g_star_pa > 0.0
     }
 
-    /// The linear law's spring step ([`coulomb_step`]) at k_t = 8G*a of this step, after
-    /// booking the energy the stiffness change moves at held force (module docs).
+    /// The linear law's spring at k_t = 8G*a of this step, after the energy the stiffness
+    /// change moves at held force (`MindlinCoulomb::shear`).
     #[inline(always)]
     fn step(
         &self,
@@ -297,25 +459,47 @@ impl TangentialLaw for MindlinCoulomb {
         dt_s: f64,
         dissipated: &mut Dissipation,
     ) -> TangentialStep {
-        let mut k = self.stiffness_at(normal.contact_radius_m);
-        if k.is_nan() || k <= 0.0 {
-            k = s.k_prev;
-        }
-        if s.k_prev > 0.0 && k > 0.0 && k != s.k_prev {
-            dissipated.friction_j += 0.5 * s.spring.fs.norm_squared() * (1.0 / s.k_prev - 1.0 / k);
-        }
-        s.k_prev = k;
-        let c_t = 2.0 * self.damping_ratio * (k * m_eff).sqrt();
-        coulomb_step(
-            k,
-            c_t,
-            self.mu,
-            &mut s.spring,
-            v_s,
+        let (c, k, friction_j) = self.shear(
+            *m_eff,
+            s.k_prev,
+            s.spring.fs.into(),
+            (*v_s).into(),
             normal,
             dt_s,
-            dissipated,
-        )
+        );
+        s.k_prev = k;
+        dissipated.friction_j += friction_j;
+        c.keep(&mut s.spring)
+    }
+
+    const LANES: bool = true;
+
+    /// [`Self::step`] for [`LANES`] contacts: the same formula (`MindlinCoulomb::shear`).
+    #[inline(always)]
+    fn step_lanes(
+        &self,
+        m_eff: &[f64; LANES],
+        s: &mut [MindlinState; LANES],
+        fresh: [bool; LANES],
+        carry: impl Fn(Vec3<Lanes>) -> Vec3<Lanes>,
+        v_s: &Vec3<Lanes>,
+        normal: &NormalStep<Lanes>,
+        dt_s: f64,
+        dissipated: &mut [Dissipation; LANES],
+    ) -> TangentialLanes {
+        // A fresh contact starts relaxed (its state's default: no force, no stiffness).
+        let zero = Lanes::splat(0.0);
+        let fs = Vec3::<Lanes>::from_fn(|l| s[l].spring.fs);
+        let fs = Vec3::select(fresh, Vec3::zeros(), carry(fs));
+        let k_prev = Lanes::select(fresh, zero, Lanes::from_fn(|l| s[l].k_prev));
+        let m_eff = Lanes::from_fn(|l| m_eff[l]);
+        let (c, k, friction_j) = self.shear(m_eff, k_prev, fs, *v_s, normal, dt_s);
+        for (l, (s, d)) in s.iter_mut().zip(dissipated.iter_mut()).enumerate() {
+            s.k_prev = k.0[l];
+            d.friction_j += friction_j.0[l];
+            c.keep_lane(l, &mut s.spring);
+        }
+        c.lanes()
     }
 
     fn separate(

@@ -52,6 +52,9 @@ pub trait Real:
     /// Whether any lane of `m` is set: work only some lanes need is skipped when none does
     /// (for `f64`, the branch of a one-contact formula).
     fn any(m: Self::Mask) -> bool;
+    /// Whether every lane of `m` is set: work for the other side of a branch is skipped
+    /// when no lane takes it.
+    fn all(m: Self::Mask) -> bool;
 }
 
 impl Real for f64 {
@@ -86,6 +89,10 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn any(m: bool) -> bool {
+        m
+    }
+    #[inline(always)]
+    fn all(m: bool) -> bool {
         m
     }
 }
@@ -155,6 +162,10 @@ impl Real for Lanes {
     #[inline(always)]
     fn any(m: [bool; LANES]) -> bool {
         m.iter().fold(false, |a, &b| a | b)
+    }
+    #[inline(always)]
+    fn all(m: [bool; LANES]) -> bool {
+        m.iter().fold(true, |a, &b| a & b)
     }
 }
 

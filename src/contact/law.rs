@@ -50,7 +50,8 @@
 //! A part may also run its formula for [`LANES`] contacts side by side
 //! ([`NormalLaw::LANES`], [`NormalLaw::step_lanes`], [`TangentialLaw::step_lanes`]): the
 //! formula is then written once over [`crate::contact::lanes::Real`] and each lane gives the
-//! bits of the one-contact step (the linear law; the others compute one contact at a time).
+//! bits of the one-contact step (the linear law and Hertz–Mindlin; the Prony–Hertz law and
+//! the mixed-bed tables compute one contact at a time).
 //!
 //! Left out (not needed by any law yet): rolling and twisting resistance parts, adhesion.
 

@@ -338,7 +338,7 @@ impl TangentialLaw for CoulombSpring {
         let fs = Vec3::select(fresh, Vec3::zeros(), carry(fs));
         let c_s = Lanes::from_fn(|l| c[l].c_s_per_m);
         let k = coulomb(
-            self.k_s_per_m,
+            Lanes::splat(self.k_s_per_m),
             c_s,
             self.mu,
             fs,
@@ -350,15 +350,9 @@ impl TangentialLaw for CoulombSpring {
             if k.sliding[l] {
                 d.friction_j += k.friction_j.0[l];
             }
-            s.fs = k.fs.lane(l);
-            s.sliding = k.sliding[l];
+            k.keep_lane(l, s);
         }
-        TangentialLanes {
-            force: k.fs + k.damping,
-            damping: k.damping,
-            sliding: k.sliding,
-            stored_j: k.stored_j,
-        }
+        k.lanes()
     }
 
     /// The spring slides back to zero at the zero Coulomb limit of an open contact
@@ -399,8 +393,8 @@ impl TangentialLaw for CoulombSpring {
 }
 
 /// One step of an incremental shear spring of stiffness `ks` (N/m) with dashpot `c_s`
-/// (N·s/m) and Coulomb slider `mu` — [`CoulombSpring`]'s step, shared with the Mindlin
-/// spring whose stiffness changes from step to step ([`crate::contact::hertz_mindlin`]).
+/// (N·s/m) and Coulomb slider `mu` — [`CoulombSpring`]'s step ([`coulomb`], whose formula
+/// the Mindlin spring shares at the stiffness of its step: [`crate::contact::hertz_mindlin`]).
 /// Trial force F_s* = F_s − k_s v_s Δt (eq 6-7, 6-8); above μ F_el (eq 6-29, 6-30) its
 /// magnitude is replaced by the limit and the slip work booked; below, the dashpot −c_s v_s
 /// acts (eq 6-21). Stored energy: the staggered F_s,ₙ·F_s,ₙ₋₁/(2k_s) (module docs).
@@ -428,14 +422,7 @@ pub fn coulomb_step(
     if c.sliding {
         dissipated.friction_j += c.friction_j;
     }
-    s.fs = c.fs.into();
-    s.sliding = c.sliding;
-    TangentialStep {
-        force: (c.fs + c.damping).into(),
-        damping: c.damping.into(),
-        sliding: c.sliding,
-        stored_j: c.stored_j,
-    }
+    c.keep(s)
 }
 
 /// What [`coulomb`] returns.
@@ -453,13 +440,50 @@ pub struct CoulombStep<T: Real> {
     pub stored_j: T,
 }
 
+impl CoulombStep<f64> {
+    /// Keep the spring's new state in `s`; the step as a tangential law returns it.
+    #[inline(always)]
+    pub fn keep(&self, s: &mut ShearSpring) -> TangentialStep {
+        s.fs = self.fs.into();
+        s.sliding = self.sliding;
+        TangentialStep {
+            force: (self.fs + self.damping).into(),
+            damping: self.damping.into(),
+            sliding: self.sliding,
+            stored_j: self.stored_j,
+        }
+    }
+}
+
+impl CoulombStep<Lanes> {
+    /// Keep lane `l`'s new spring state in `s`.
+    #[inline(always)]
+    pub fn keep_lane(&self, l: usize, s: &mut ShearSpring) {
+        s.fs = self.fs.lane(l);
+        s.sliding = self.sliding[l];
+    }
+
+    /// The step as a tangential law returns it, lane by lane.
+    #[inline(always)]
+    pub fn lanes(&self) -> TangentialLanes {
+        TangentialLanes {
+            force: self.fs + self.damping,
+            damping: self.damping,
+            sliding: self.sliding,
+            stored_j: self.stored_j,
+        }
+    }
+}
+
 /// The one formula of [`coulomb_step`], for one contact (`T = f64`) or [`LANES`]
-/// ([`Lanes`]): stored force `fs_prev` (already in the step's tangent plane), tangential
-/// velocity `v_s`, the normal part's elastic force `elastic_n`.
+/// ([`Lanes`]): stiffness `ks` (the same in every lane for the linear law, the contact's
+/// own for the Mindlin spring, [`crate::contact::hertz_mindlin`]), stored force `fs_prev`
+/// (already in the step's tangent plane), tangential velocity `v_s`, the normal part's
+/// elastic force `elastic_n`.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn coulomb<T: Real>(
-    ks: f64,
+    ks: T,
     c_s: T,
     mu: f64,
     fs_prev: Vec3<T>,
@@ -467,30 +491,28 @@ pub fn coulomb<T: Real>(
     elastic_n: T,
     dt_s: f64,
 ) -> CoulombStep<T> {
-    let trial = fs_prev - v_s.scale(T::splat(ks * dt_s));
+    let zero = T::splat(0.0);
+    let trial = fs_prev - v_s.scale(ks * T::splat(dt_s));
     let limit = T::splat(mu) * elastic_n;
     let mag = trial.norm();
     let sliding = mag.gt(limit);
-    let zero = T::splat(0.0);
+    let stiff = ks.gt(zero);
+    let two_ks = T::splat(2.0) * ks;
     let (mut fs, mut friction_j, mut damping) = (trial, zero, v_s.scale(-c_s));
     if T::any(sliding) {
         // F_s* scaled to the limit (unchanged where |F_s*| = 0: a zero limit of a zero force).
         let lim_fs = Vec3::select(mag.gt(zero), trial.scale(limit / mag), trial);
-        friction_j = if ks > 0.0 {
-            // Slip Δs = (F_s* − F_s)/k_s times the mean of the stored force before and
-            // after it: the elastic energy the slip releases.
-            (trial - lim_fs).dot(&(fs_prev + lim_fs)) / T::splat(2.0 * ks)
-        } else {
-            limit * v_s.norm() * T::splat(dt_s)
-        };
+        // Slip Δs = (F_s* − F_s)/k_s times the mean of the stored force before and after
+        // it: the elastic energy the slip releases; without a spring, the slider's work.
+        friction_j = (trial - lim_fs).dot(&(fs_prev + lim_fs)) / two_ks;
+        if !T::all(stiff) {
+            let slider = limit * v_s.norm() * T::splat(dt_s);
+            friction_j = T::select(stiff, friction_j, slider);
+        }
         fs = Vec3::select(sliding, lim_fs, trial);
         damping = Vec3::select(sliding, Vec3::zeros(), damping);
     }
-    let stored_j = if ks > 0.0 {
-        fs.dot(&fs_prev) / T::splat(2.0 * ks)
-    } else {
-        zero
-    };
+    let stored_j = T::select(stiff, fs.dot(&fs_prev) / two_ks, zero);
     CoulombStep {
         fs,
         damping,

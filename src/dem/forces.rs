@@ -23,10 +23,10 @@
 //! **Per contact.** The kinematics (eq 6-2..6-6), the transport of the stored shear state
 //! into the new tangent plane and the contact law's normal and tangential parts are the
 //! engine's ([`super::engine`] module docs); this file only orders the work. Where the
-//! law has a lane formula ([`NormalLaw::LANES`], the linear law) and the copy of the hot
-//! loops is a wide one, the pair loop gathers its touching contacts and computes
-//! [`LANES`] at a time ([`crate::contact::lanes`]), adding their results in list order:
-//! the same bits as one at a time.
+//! law has a lane formula ([`NormalLaw::LANES`]: the linear law, Hertz–Mindlin) and the
+//! copy of the hot loops is a wide one, the pair loop gathers its touching contacts and
+//! computes [`LANES`] at a time ([`crate::contact::lanes`]), adding their results in list
+//! order: the same bits as one at a time.
 
 use super::engine::{carry_shear, carry_shear_t, Pair, Wall, WallContact};
 use super::params::ShearRotation;
