@@ -641,11 +641,13 @@ pub(super) fn carry_shear_t<T: Real>(
     if !T::any(held) {
         return fs;
     }
-    // Back to the magnitude it had (where the result is not zero).
-    let rescale = |f: Vec3<T>| {
+    // Back to the magnitude it had (where the result is not zero). A function, not a
+    // closure: the closure was not inlined (2.4 % of the 200-sphere bench in its own frame).
+    #[inline(always)]
+    fn rescale<T: Real>(f: Vec3<T>, mag2: T) -> Vec3<T> {
         let m2 = f.norm_squared();
-        Vec3::select(m2.gt(zero), f.scale((mag2 / m2).sqrt()), f)
-    };
+        Vec3::select(m2.gt(T::splat(0.0)), f.scale((mag2 / m2).sqrt()), f)
+    }
     let out = match mode {
         ShearRotation::Rotate => {
             let tilt = n_old.cross(n);
@@ -653,9 +655,9 @@ pub(super) fn carry_shear_t<T: Real>(
             let spin = T::splat(0.5) * (*w_a + *w_b).dot(n) * T::splat(dt);
             f = f - f.cross(&n.scale(spin));
             f = f - n.scale(f.dot(n));
-            rescale(f)
+            rescale(f, mag2)
         }
-        ShearRotation::ProjectRescale => rescale(fs - n.scale(fs.dot(n))),
+        ShearRotation::ProjectRescale => rescale(fs - n.scale(fs.dot(n)), mag2),
         ShearRotation::Project => fs - n.scale(fs.dot(n)),
     };
     Vec3::select(held, out, fs)
@@ -789,7 +791,10 @@ impl MoveCtx<'_> {
             let unbalanced = f + g * m;
             let ub = unbalanced.norm();
             s.ub_sum += ub;
-            s.ub_max = s.ub_max.max(ub);
+            // A compare and select rather than f64::max, which compiled to three instructions
+            // per particle each waiting on the last particle's result (its NaN handling; the
+            // same result here: ub ≥ 0, and a NaN is passed over either way).
+            s.ub_max = if ub > s.ub_max { ub } else { s.ub_max };
             let v_old = *v;
             s.ke_t += 0.5 * m * v_old.norm_squared();
             s.pe -= m * g.dot(&(*x - v_old * (0.5 * dt)));
@@ -808,7 +813,8 @@ impl MoveCtx<'_> {
             s.w_dn += a.f_dn.dot(&vbar);
             s.w_ds += a.f_ds.dot(&vbar);
             let x_new = *x + v_new * dt;
-            s.moved2 = s.moved2.max((x_new - x_ref).norm_squared());
+            let moved2 = (x_new - x_ref).norm_squared();
+            s.moved2 = if moved2 > s.moved2 { moved2 } else { s.moved2 };
             *v = v_new;
             *x = x_new;
             if ROT {
